@@ -26,7 +26,7 @@ fn close(name: &str, got: f64, pinned: f64) {
     let rel = (got - pinned).abs() / pinned.abs().max(1e-300);
     assert!(
         rel <= 1e-12,
-        "{name}: {got:.17e} against the pinned {pinned:.17e} (relative {rel:.1e}): a random stream changed"
+        "{name}: {got:.16e} against the pinned {pinned:.16e} (relative {rel:.1e}): a random stream changed"
     );
 }
 
@@ -35,7 +35,7 @@ fn sample_streams_are_pinned() {
     let mut a = sample_stream(7, 0);
     let mut b = sample_stream(7, 1);
     let got = [a.next_u64(), a.next_u64(), b.next_u64()];
-    println!("streams {got:?} {:.17e}", unit_f64(got[0]));
+    println!("streams {got:?} {:.16e}", unit_f64(got[0]));
     assert_eq!(got, PINNED_STREAMS);
     close("unit_f64", unit_f64(got[0]), PINNED_UNIT);
 }
@@ -48,7 +48,7 @@ fn ray_mc_is_pinned() {
         .run(&drop)
         .unwrap();
     let picked = [r.counts[0], r.counts[10], r.counts[45], r.counts[89]];
-    println!("ray_mc {picked:?} {:.17e}", r.mean_cos);
+    println!("ray_mc {picked:?} {:.16e}", r.mean_cos);
     assert_eq!(picked, PINNED_RAY_MC_COUNTS);
     close("ray_mc mean cos", r.mean_cos, PINNED_RAY_MC_MEAN_COS);
 }
@@ -63,7 +63,7 @@ fn henyey_greenstein_sampler_is_pinned() {
         let u = [unit_f64(rng.next_u64()), unit_f64(rng.next_u64())];
         sum += hg.sample(wi, u).unwrap().wo;
     }
-    println!("hg {:.17e} {:.17e} {:.17e}", sum.x, sum.y, sum.z);
+    println!("hg {:.16e} {:.16e} {:.16e}", sum.x, sum.y, sum.z);
     close("hg x", sum.x, PINNED_HG[0]);
     close("hg y", sum.y, PINNED_HG[1]);
     close("hg z", sum.z, PINNED_HG[2]);
@@ -105,7 +105,7 @@ fn table_sampler_is_pinned() {
         weights += s.weight;
     }
     println!(
-        "table {:.17e} {:.17e} {:.17e} {:.17e}",
+        "table {:.16e} {:.16e} {:.16e} {:.16e}",
         sum.x, sum.y, sum.z, weights
     );
     close("table x", sum.x, PINNED_TABLE[0]);
@@ -121,7 +121,7 @@ fn slab_estimator_is_pinned() {
     spec.seed = 3;
     let r = spec.run(&|_| {}).unwrap();
     println!(
-        "slab {:.17e} {:.17e} {:.17e} {:.17e}",
+        "slab {:.16e} {:.16e} {:.16e} {:.16e}",
         r.reflectance, r.transmittance, r.radiance_up, r.radiance_down
     );
     close("slab R", r.reflectance, PINNED_SLAB[0]);
@@ -140,7 +140,7 @@ fn procedural_cloud_is_pinned() {
     let values = grid.values();
     let total: f64 = values.iter().map(|&v| f64::from(v)).sum();
     let nonzero = values.iter().filter(|&&v| v > 0.0).count();
-    println!("cloud {total:.17e} {nonzero}");
+    println!("cloud {total:.16e} {nonzero}");
     assert_eq!(nonzero, PINNED_CLOUD_NONZERO);
     close("cloud total", total, PINNED_CLOUD_TOTAL);
 }
@@ -155,7 +155,7 @@ fn chi2_harness_is_pinned() {
         ..Chi2Config::new(DVec3::Z)
     };
     let report = config.run(&hg).unwrap();
-    println!("chi2 {:.17e} {}", report.statistic, report.dof);
+    println!("chi2 {:.16e} {}", report.statistic, report.dof);
     assert_eq!(report.dof, PINNED_CHI2_DOF);
     close("chi2 statistic", report.statistic, PINNED_CHI2_STATISTIC);
 }
@@ -165,27 +165,23 @@ const PINNED_STREAMS: [u64; 3] = [
     7155855749996694969,
     15438762330774527419,
 ];
-const PINNED_UNIT: f64 = 2.59854134572881090e-2;
+const PINNED_UNIT: f64 = 0.02598541345728811;
 const PINNED_RAY_MC_COUNTS: [u64; 4] = [20, 145, 7, 3152];
-const PINNED_RAY_MC_MEAN_COS: f64 = 7.71803079900295730e-1;
-const PINNED_HG: [f64; 3] = [
-    2.07086709387586779e2,
-    -2.60708974762194032e2,
-    6.03105062573273358e2,
-];
+const PINNED_RAY_MC_MEAN_COS: f64 = 0.7718030799002957;
+const PINNED_HG: [f64; 3] = [207.08670938758678, -260.70897476219403, 603.1050625732734];
 const PINNED_TABLE: [f64; 4] = [
-    -2.57735072745506443e2,
-    6.43394699610922430e2,
-    3.87621215468867433e2,
-    1.00013660609138697e3,
+    -257.73507274550644,
+    643.3946996109224,
+    387.62121546886743,
+    1000.136606091387,
 ];
 const PINNED_SLAB: [f64; 4] = [
-    1.89185000000000159e-1,
-    6.06417500000000387e-1,
-    3.11338170087469487e-2,
-    1.77102210879941491e-1,
+    0.18918500000000016,
+    0.6064175000000004,
+    0.03113381700874695,
+    0.1771022108799415,
 ];
 const PINNED_CLOUD_NONZERO: usize = 291;
-const PINNED_CLOUD_TOTAL: f64 = 1.55710008473601192e2;
+const PINNED_CLOUD_TOTAL: f64 = 155.7100084736012;
 const PINNED_CHI2_DOF: usize = 254;
-const PINNED_CHI2_STATISTIC: f64 = 2.41339784151446594e2;
+const PINNED_CHI2_STATISTIC: f64 = 241.3397841514466;
