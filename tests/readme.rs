@@ -67,7 +67,10 @@ fn every_synopsis_flag_is_in_the_subcommands_help() {
             }
         }
     }
-    assert!(missing.is_empty(), "README flags that --help does not list: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "README flags that --help does not list: {missing:?}"
+    );
 }
 
 #[test]
@@ -97,5 +100,8 @@ fn every_subcommand_has_a_synopsis() {
             missing.push(name.to_string());
         }
     }
-    assert!(missing.is_empty(), "subcommands without a README synopsis: {missing:?}");
+    assert!(
+        missing.is_empty(),
+        "subcommands without a README synopsis: {missing:?}"
+    );
 }

@@ -252,6 +252,46 @@ fn sweep_portable(terms: &[KernelTerm], mu: &[f64], s1: &mut [Complex64], s2: &m
 }
 
 /// Which build of the kernel runs.
+/// Overwrites the amplitudes at μ = ±1 exactly (θ = 0 and θ = π) by their closed forms,
+/// where πₙ(±1) and τₙ(±1) are ±n(n + 1)/2:
+///
+/// S₁(0) = S₂(0) = Σ (2n + 1)(aₙ + bₙ)/2,
+/// S₁(π) = −S₂(π) = Σ (2n + 1)(−1)ⁿ⁻¹(aₙ − bₙ)/2.
+///
+/// The recurrences reach the same values up to rounding (3e-9 relative at x = 10⁴,
+/// m = 10 + 10i); the closed forms make the symmetries exact, as optical theorem and
+/// backscatter checks expect.
+pub(crate) fn exact_poles(
+    a: &[Complex64],
+    b: &[Complex64],
+    mu: &[f64],
+    s1: &mut [Complex64],
+    s2: &mut [Complex64],
+) {
+    if !mu.iter().any(|&u| u == 1.0 || u == -1.0) {
+        return;
+    }
+    let (mut forward, mut backward) = (Complex64::default(), Complex64::default());
+    for (i, (an, bn)) in a.iter().zip(b).enumerate() {
+        let half = (2 * i + 3) as f64 / 2.0; // (2n + 1)/2 with n = i + 1
+        forward += half * (an + bn);
+        let term = half * (an - bn);
+        // (−1)ⁿ⁻¹ = +1 for odd n, i.e. even i.
+        if i % 2 == 0 {
+            backward += term;
+        } else {
+            backward -= term;
+        }
+    }
+    for (k, &u) in mu.iter().enumerate() {
+        if u == 1.0 {
+            (s1[k], s2[k]) = (forward, forward);
+        } else if u == -1.0 {
+            (s1[k], s2[k]) = (backward, -backward);
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum KernelIsa {
     /// AVX-512F with FMA, 8 lanes per block.

@@ -153,11 +153,19 @@ pub(crate) fn compute(
     n_terms: usize,
     buf: &mut CoefficientBuffers,
 ) -> Result<usize> {
-    log_derivatives(m * x, n_terms, &mut buf.d_mx)?;
-    log_derivatives_real(x, n_terms, &mut buf.d_x)?;
     buf.a.clear();
     buf.b.clear();
     buf.absorption.clear();
+    if m == Complex64::new(1.0, 0.0) {
+        // No scatterer: every coefficient vanishes identically. Computed, the numerators would
+        // be differences of two routes to Dₙ(x) and leave rounding noise (Q_sca ~ 1e-31).
+        buf.a.resize(n_terms, Complex64::default());
+        buf.b.resize(n_terms, Complex64::default());
+        buf.absorption.resize(n_terms, 0.0);
+        return Ok(n_terms);
+    }
+    log_derivatives(m * x, n_terms, &mut buf.d_mx)?;
+    log_derivatives_real(x, n_terms, &mut buf.d_x)?;
     let (sin, cos) = x.sin_cos();
     let (mut psi_prev, mut psi) = (cos, sin); // ψ₋₁, ψ₀
     let (mut chi_prev, mut chi) = (-sin, cos); // χ₋₁, χ₀

@@ -186,6 +186,7 @@ impl MieSolution<'_> {
             Range::closed(-1.0, 1.0).check("cos_theta", c)?;
         }
         amplitudes::sweep_with(self.mie.isa, &self.mie.terms, mu, s1, s2);
+        amplitudes::exact_poles(self.a(), self.b(), mu, s1, s2);
         Ok(())
     }
 
@@ -232,6 +233,7 @@ pub fn amplitude_sums(
     let mut terms = Vec::new();
     amplitudes::build_terms(a, b, &mut terms);
     amplitudes::sweep_with(KernelIsa::detect(), &terms, mu, s1, s2);
+    amplitudes::exact_poles(a, b, mu, s1, s2);
     Ok(())
 }
 
