@@ -68,6 +68,11 @@ pub mod water;
 
 pub use error::{Error, Result};
 
+/// The README's Rust code, compiled and run as doctests so that it cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 /// Size parameter x = 2πa/λ for a radius in µm and a wavelength in nm.
 pub fn size_parameter(radius_um: f64, wavelength_nm: f64) -> f64 {
     2.0 * std::f64::consts::PI * radius_um * 1e3 / wavelength_nm
