@@ -23,34 +23,15 @@
 //!
 //! Ai is evaluated with the `complex-bessel` crate (Amos, ACM TOMS 644).
 
-use num_complex::Complex64;
-
-use crate::error::{Error, Range, Result};
+use crate::error::Result;
 
 /// The cubic-wavefront coefficient h of order p (formula sheet §3.1); the same function as
 /// [`rainbow_h`](super::geometric::rainbow_h).
 pub use super::geometric::rainbow_h as wavefront_h;
 
-/// Ai(z) for real z, 0 where it underflows (deep in the shadow).
-pub fn airy_ai(z: f64) -> Result<f64> {
-    if !z.is_finite() {
-        return Err(Error::OutOfRange {
-            name: "z",
-            value: z,
-            range: Range::closed(-1e6, 1e6),
-        });
-    }
-    if z > 100.0 {
-        // Ai(z) < exp(−(2/3)·1000) underflows double precision.
-        return Ok(0.0);
-    }
-    complex_bessel::airy(Complex64::new(z, 0.0))
-        .map(|c| c.re)
-        .map_err(|e| Error::InvalidInput {
-            name: "z",
-            reason: format!("Airy function Ai({z}) failed: {e}"),
-        })
-}
+/// Ai(z) for real z, 0 where it underflows (deep in the shadow): the fast Taylor-node
+/// evaluation of [`airy_function`](super::airy_function).
+pub use super::airy_function::airy_ai;
 
 /// The Fresnel amplitude factors (ε⊥, ε∥) of order p ≥ 2 at the rainbow ray, where
 /// n cos θ_t = p cos θ_i (formula sheet §2.3).

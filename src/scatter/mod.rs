@@ -12,6 +12,7 @@
 //!   their radius quadrature, and any model averaged over them.
 
 pub mod airy;
+pub mod airy_function;
 pub mod debye;
 pub mod distribution;
 pub mod geometric;
