@@ -5,6 +5,7 @@
 //!
 //! The layers, bottom to top (a layer never uses one above it):
 //!
+//! * [`random`], [`quadrature`], [`error`]: random streams, quadrature rules, the one error type.
 //! * [`water`]: the complex refractive index of water, m(λ, T) = n + i k.
 //! * [`spectrum`]: CIE 1931 colour matching, solar and blackbody spectra, XYZ → sRGB.
 //! * [`scatter`]: one drop at one wavelength (Lorenz–Mie, Debye, Airy, ray optics, the
@@ -56,6 +57,7 @@ pub mod atomic;
 pub mod error;
 pub mod plot;
 pub mod quadrature;
+pub mod random;
 pub mod render;
 pub mod sampling;
 pub mod scatter;

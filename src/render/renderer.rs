@@ -48,7 +48,7 @@ use super::camera::Camera;
 use super::film::{Film, PixelRect};
 use super::scene::RenderScene;
 use crate::error::{Range, Result};
-use crate::sampling::chi2::sample_stream;
+use crate::random::sample_stream;
 use crate::sampling::spectral::{HERO_WAVELENGTHS, HeroSet, VisibleWavelengths};
 use crate::volume::medium::Ray;
 use crate::volume::optics::Optics;

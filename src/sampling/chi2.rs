@@ -93,7 +93,6 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 use rand::RngCore;
-use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 use serde::Serialize;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -740,27 +739,7 @@ pub fn pearson_pooled(observed: &[u64], expected: &[f64], min_expected: f64) -> 
     Ok(Pearson { statistic, ..base })
 }
 
-/// The generator of sample `index` of a run with `seed`: a `Pcg64Mcg` whose 128-bit state is
-/// (h(k) << 64) | h(k ⊕ 0x5851f42d4c957f2d), k = h(seed) + index · 0x9e3779b97f4a7c15, h the
-/// SplitMix64 finaliser. Distinct indices give distinct k for a given seed.
-pub fn sample_stream(seed: u64, index: u64) -> Pcg64Mcg {
-    let k = splitmix64(seed).wrapping_add(index.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-    let hi = splitmix64(k) as u128;
-    let lo = splitmix64(k ^ 0x5851_f42d_4c95_7f2d) as u128;
-    Pcg64Mcg::new((hi << 64) | lo)
-}
-
-/// A uniform number in [0, 1) from the top 53 bits of `x`.
-pub fn unit_f64(x: u64) -> f64 {
-    (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-fn splitmix64(x: u64) -> u64 {
-    let mut z = x.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
+pub use crate::random::{sample_stream, unit_f64};
 
 pub use super::sphere::Frame;
 
@@ -1304,14 +1283,5 @@ mod tests {
                 assert!((p2 - ph).abs() < 1e-8, "{ph} {p2}");
             }
         }
-    }
-
-    #[test]
-    fn streams_differ_by_index_and_seed() {
-        let a = sample_stream(1, 0).next_u64();
-        assert_ne!(a, sample_stream(1, 1).next_u64());
-        assert_ne!(a, sample_stream(2, 0).next_u64());
-        assert_eq!(a, sample_stream(1, 0).next_u64());
-        assert!(unit_f64(u64::MAX) < 1.0 && unit_f64(0) == 0.0);
     }
 }

@@ -33,7 +33,7 @@
 //! other πa² of Q_ext = 2, [`crate::scatter::geometric::diffraction_intensity`]).
 //!
 //! Determinism: rays are processed in chunks of [`CHUNK_RAYS`]; chunk c draws from a
-//! `Pcg64Mcg` seeded by a SplitMix64 mix of (seed, c), the ray index fixes its chunk and
+//! `Pcg64Mcg` seeded by [`crate::random::chunk_stream`]`(seed, c)`, the ray index fixes its chunk and
 //! its place in the chunk's stream, the chunks run in parallel with rayon and are summed in
 //! chunk order: the result is bit-identical for any number of threads.
 //!
@@ -60,6 +60,7 @@ use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 
 use crate::error::{Error, Range, Result};
+use crate::random::chunk_stream;
 use crate::scatter::model::{Drop, Intensities, ModelEfficiencies, ScatteringModel, check_angles};
 
 /// Internal reflections after which a ray is abandoned and counted as lost.
@@ -228,7 +229,7 @@ impl RayMc {
                     n,
                     alpha_a,
                     self.polarisation,
-                    chunk_rng(self.seed, c),
+                    chunk_stream(self.seed, c),
                     count,
                     nb,
                 )
@@ -280,21 +281,6 @@ impl RayMc {
             mean_cos: if scattered > 0 { cos_sum / ns } else { 0.0 },
         })
     }
-}
-
-/// SplitMix64 (Steele, Lea & Flood 2014), the finaliser used to decorrelate seeds.
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// The generator of chunk c: a 128-bit state from two SplitMix64 outputs of (seed, c).
-fn chunk_rng(seed: u64, chunk: u64) -> Pcg64Mcg {
-    let a = splitmix64(seed ^ splitmix64(chunk));
-    let b = splitmix64(a ^ 0xD1B5_4A32_D192_ED03);
-    Pcg64Mcg::new((u128::from(a) << 64) | u128::from(b))
 }
 
 struct Chunk {

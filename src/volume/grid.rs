@@ -43,6 +43,7 @@ use glam::DVec3;
 use super::medium::{Aabb, DENSITY, Density, Ray};
 use crate::atomic::write_atomic;
 use crate::error::{Error, Range, Result};
+use crate::random::{GOLDEN_GAMMA, SplitMix64, mix64, unit_f64};
 
 /// Bytes of a `.vol` header: magic, version, encoding, resolution, channels, box.
 pub const VOL_HEADER_BYTES: usize = 48;
@@ -567,38 +568,13 @@ fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
-/// SplitMix64's output function: a bijective 64-bit mix (Steele, Lea & Flood 2014,
-/// "Fast splittable pseudorandom number generators", OOPSLA; constants of Stafford's Mix13).
-#[inline]
-fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// The top 53 bits of a hash as a number in [0, 1).
-#[inline]
-fn unit(h: u64) -> f64 {
-    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-/// A SplitMix64 sequence, for the blob layout.
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        unit(mix64(self.0))
-    }
-}
-
 /// Hash of a lattice point to [0, 1).
 #[inline]
 fn lattice(seed: u64, i: i64, j: i64, k: i64) -> f64 {
     let h = (i as u64).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7)
         ^ (j as u64).wrapping_mul(0xd6e8_feb8_6659_fd93)
         ^ (k as u64).wrapping_mul(0xa076_1d64_78bd_642f);
-    unit(mix64(mix64(h) ^ seed))
+    unit_f64(mix64(mix64(h) ^ seed))
 }
 
 /// Value noise in [0, 1): lattice values at the integer points, interpolated with the quintic
@@ -624,7 +600,7 @@ fn value_noise(seed: u64, p: DVec3) -> f64 {
 fn fractal_noise(seed: u64, p: DVec3, octaves: u32) -> f64 {
     let (mut sum, mut total, mut amplitude, mut scale) = (0.0, 0.0, 1.0, 1.0);
     for o in 0..octaves {
-        let octave_seed = mix64(seed ^ (o as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let octave_seed = mix64(seed ^ (o as u64 + 1).wrapping_mul(GOLDEN_GAMMA));
         sum += amplitude * value_noise(octave_seed, p * scale);
         total += amplitude;
         amplitude *= 0.5;
@@ -660,7 +636,7 @@ impl CloudSpec {
     /// bulging from its upper surface and lower skirts around it, all inside [0.1, 0.9]
     /// horizontally and below z = 0.8.
     fn layout(&self) -> Vec<Blob> {
-        let mut rng = SplitMix(mix64(self.seed ^ 0x636c_6f75_6473_6861));
+        let mut rng = SplitMix64::new(mix64(self.seed ^ 0x636c_6f75_6473_6861));
         let mut blobs = Vec::with_capacity(self.blobs);
         let main = Blob {
             centre: DVec3::new(
