@@ -13,6 +13,7 @@ use plotters::style::FontStyle;
 pub mod lee;
 
 use crate::error::{Error, Result};
+use crate::render::image::PngTag;
 
 static FONTS: Once = Once::new();
 
@@ -30,25 +31,10 @@ pub fn register_fonts() {
     });
 }
 
-/// Writes an RGB8 image as PNG atomically (see [`crate::atomic`]).
+/// Writes an RGB8 image as an untagged PNG atomically
+/// ([`crate::render::image::write_png`]).
 pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<()> {
-    let io = |e: &dyn std::fmt::Display| Error::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
-    if rgb.len() != (width as usize) * (height as usize) * 3 {
-        return Err(io(&"image buffer does not match its size"));
-    }
-    let mut bytes = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut bytes, width, height);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(|e| io(&e))?;
-        writer.write_image_data(rgb).map_err(|e| io(&e))?;
-        writer.finish().map_err(|e| io(&e))?;
-    }
-    crate::atomic::write_atomic(path, &bytes)
+    crate::render::image::write_png(path, rgb, width, height, PngTag::Untagged)
 }
 
 /// One curve of a line chart.

@@ -64,7 +64,8 @@
 //!
 //! * [`Film::to_linear_srgb`]: the XYZ means through [`xyz_to_linear_srgb`] (D65, Y = 1 is
 //!   the display white), unclipped: spectral colours have negative components.
-//! * [`Film::write_pfm`]: that linear sRGB as a Portable Float Map, f32, unscaled.
+//! * [`Film::write_pfm`]: that linear sRGB as a Portable Float Map, f32, unscaled
+//!   ([`super::image`] describes the format).
 //! * [`Film::write_png`]: 8-bit sRGB through a [`ToneMap`] (exposure, luminance clamp,
 //!   gamut mapping, the sRGB curve).
 //!
@@ -89,20 +90,11 @@
 //! # Ok::<(), droplet::Error>(())
 //! ```
 //!
-//! # PFM
-//!
-//! The Portable Float Map as the Netpbm manual (pfm(5)) describes it: three ASCII header
-//! lines, each ended by one whitespace character: `PF` (colour, 3 samples a pixel) or `Pf`
-//! (grey, 1), then `width height`, then a non-zero decimal scale whose sign gives the byte
-//! order (negative: little-endian, positive: big-endian) and whose magnitude is a scale
-//! factor; then the raster of IEEE 754 32-bit floats, pixels left to right, **rows from the
-//! bottom of the image to the top** (Adobe's variant stores them top to bottom and so reads
-//! upside down). This writer writes `PF`, little-endian, scale −1.0; [`PfmImage::decode`]
-//! reads both identifiers and both byte orders.
 
 use std::path::Path;
 use std::sync::OnceLock;
 
+use super::image::{PfmImage, PngTag, write_pfm, write_png};
 use crate::error::{Error, Range, Result};
 #[cfg(doc)]
 use crate::sampling::spectral::VisibleWavelengths;
@@ -556,21 +548,7 @@ impl Film {
     /// ([`crate::atomic`]): an error ([`Error::Io`] with the path) leaves no file behind.
     pub fn write_png(&self, path: &Path, tone: &ToneMap) -> Result<()> {
         let rgb = self.to_srgb8(tone)?;
-        let io = |e: &dyn std::fmt::Display| Error::Io {
-            path: path.display().to_string(),
-            reason: e.to_string(),
-        };
-        let mut bytes = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut bytes, self.tile.width, self.tile.height);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            enc.set_source_srgb(png::SrgbRenderingIntent::RelativeColorimetric);
-            let mut writer = enc.write_header().map_err(|e| io(&e))?;
-            writer.write_image_data(&rgb).map_err(|e| io(&e))?;
-            writer.finish().map_err(|e| io(&e))?;
-        }
-        crate::atomic::write_atomic(path, &bytes)
+        write_png(path, &rgb, self.tile.width, self.tile.height, PngTag::Srgb)
     }
 
     /// The tile's linear sRGB ([`to_linear_srgb`](Self::to_linear_srgb)) as an f32 colour
@@ -591,7 +569,7 @@ impl Film {
 
     /// Writes [`to_pfm`](Self::to_pfm) as a little-endian PFM file, atomically.
     pub fn write_pfm(&self, path: &Path) -> Result<()> {
-        crate::atomic::write_atomic(path, &self.to_pfm().encode()?)
+        write_pfm(path, &self.to_pfm())
     }
 }
 
@@ -671,180 +649,6 @@ impl ToneMap {
         }
         Ok(gamut_map(rgb, self.gamut)?.map(encode))
     }
-}
-
-/// A Portable Float Map image in memory, rows **from the top** (the file stores them from
-/// the bottom; [`encode`](Self::encode) and [`decode`](Self::decode) flip).
-#[derive(Debug, Clone, PartialEq)]
-pub struct PfmImage {
-    /// Width, pixels.
-    pub width: u32,
-    /// Height, pixels.
-    pub height: u32,
-    /// Samples a pixel: 3 (`PF`, colour) or 1 (`Pf`, grey).
-    pub channels: u8,
-    /// The magnitude of the header's scale factor (positive; the sign is the byte order).
-    pub scale: f64,
-    /// width × height × channels samples, pixel by pixel, row-major from the top row.
-    pub samples: Vec<f32>,
-}
-
-fn pfm_err(reason: String) -> Error {
-    Error::InvalidInput {
-        name: "pfm",
-        reason,
-    }
-}
-
-impl PfmImage {
-    /// The colour of pixel (x, y), (0, 0) top-left (a grey sample repeated); `None` outside.
-    pub fn rgb(&self, x: u32, y: u32) -> Option<[f32; 3]> {
-        if x >= self.width || y >= self.height {
-            return None;
-        }
-        let c = usize::from(self.channels);
-        let i = (y as usize * self.width as usize + x as usize) * c;
-        let s = self.samples.get(i..i + c)?;
-        Some(if c == 1 {
-            [s[0]; 3]
-        } else {
-            [s[0], s[1], s[2]]
-        })
-    }
-
-    /// The PFM file: header `PF`/`Pf`, `width height`, `-scale` (little-endian), each line
-    /// ended by a newline, then the raster from the bottom row up. An error if the fields
-    /// are inconsistent (channels not 1 or 3, a zero size, the wrong number of samples, a
-    /// scale that is not finite and positive).
-    pub fn encode(&self) -> Result<Vec<u8>> {
-        let id = match self.channels {
-            3 => "PF",
-            1 => "Pf",
-            c => return Err(pfm_err(format!("channels must be 1 or 3, got {c}"))),
-        };
-        let (w, h, c) = (
-            self.width as usize,
-            self.height as usize,
-            usize::from(self.channels),
-        );
-        if w == 0 || h == 0 || self.samples.len() as u64 != (w * h * c) as u64 {
-            return Err(pfm_err(format!(
-                "a {w} × {h} image with {c} channels needs {} samples, got {}",
-                w * h * c,
-                self.samples.len()
-            )));
-        }
-        if !(self.scale > 0.0 && self.scale.is_finite()) {
-            return Err(pfm_err(format!(
-                "scale must be finite and > 0, got {}",
-                self.scale
-            )));
-        }
-        let header = format!("{id}\n{w} {h}\n{:?}\n", -self.scale);
-        let mut bytes = Vec::with_capacity(header.len() + 4 * self.samples.len());
-        bytes.extend_from_slice(header.as_bytes());
-        for row in self.samples.chunks_exact(w * c).rev() {
-            for v in row {
-                bytes.extend_from_slice(&v.to_le_bytes());
-            }
-        }
-        Ok(bytes)
-    }
-
-    /// Parses a PFM file (either identifier, either byte order). Tokens of the header may
-    /// be separated by any whitespace; exactly one whitespace byte ends the scale, and the
-    /// raster must have exactly width × height × channels floats.
-    pub fn decode(bytes: &[u8]) -> Result<Self> {
-        let mut pos = 0usize;
-        let channels = match next_token(bytes, &mut pos, "identifier")? {
-            b"PF" => 3u8,
-            b"Pf" => 1u8,
-            t => {
-                return Err(pfm_err(format!(
-                    "identifier must be PF or Pf, got {:?}",
-                    String::from_utf8_lossy(t)
-                )));
-            }
-        };
-        let width = parse_size(next_token(bytes, &mut pos, "width")?, "width")?;
-        let height = parse_size(next_token(bytes, &mut pos, "height")?, "height")?;
-        let scale_text = String::from_utf8_lossy(next_token(bytes, &mut pos, "scale")?);
-        let scale: f64 = scale_text
-            .parse()
-            .ok()
-            .filter(|s: &f64| *s != 0.0 && s.is_finite())
-            .ok_or_else(|| {
-                pfm_err(format!(
-                    "scale must be a non-zero number, got {scale_text:?}"
-                ))
-            })?;
-        let raster = &bytes[pos..];
-        let (w, c) = (u64::from(width), u64::from(channels));
-        let expected = w * u64::from(height) * c * 4;
-        if raster.len() as u64 != expected {
-            return Err(pfm_err(format!(
-                "a {width} × {height} raster with {channels} channels has {expected} bytes, got {}",
-                raster.len()
-            )));
-        }
-        let little = scale < 0.0;
-        let row_len = (w * c) as usize;
-        let mut samples = Vec::with_capacity(raster.len() / 4);
-        for row in raster.chunks_exact(row_len * 4).rev() {
-            samples.extend(row.chunks_exact(4).map(|b| {
-                let b = [b[0], b[1], b[2], b[3]];
-                if little {
-                    f32::from_le_bytes(b)
-                } else {
-                    f32::from_be_bytes(b)
-                }
-            }));
-        }
-        Ok(Self {
-            width,
-            height,
-            channels,
-            scale: scale.abs(),
-            samples,
-        })
-    }
-}
-
-/// The next header token from `pos`, skipping whitespace before it and consuming the one
-/// whitespace byte after it.
-fn next_token<'a>(bytes: &'a [u8], pos: &mut usize, what: &str) -> Result<&'a [u8]> {
-    while *pos < bytes.len() && bytes[*pos].is_ascii_whitespace() {
-        *pos += 1;
-    }
-    let start = *pos;
-    while *pos < bytes.len() && !bytes[*pos].is_ascii_whitespace() {
-        *pos += 1;
-    }
-    if start == *pos || *pos == bytes.len() {
-        return Err(pfm_err(format!("header ends before the {what}")));
-    }
-    let token = &bytes[start..*pos];
-    *pos += 1;
-    Ok(token)
-}
-
-fn parse_size(token: &[u8], what: &str) -> Result<u32> {
-    let s = String::from_utf8_lossy(token);
-    s.parse::<u32>()
-        .ok()
-        .filter(|&v| v > 0)
-        .ok_or_else(|| pfm_err(format!("{what} must be a positive integer, got {s:?}")))
-}
-
-/// Reads a PFM file ([`PfmImage::decode`]); a file that cannot be read or parsed is an
-/// [`Error::Io`] with the path.
-pub fn read_pfm(path: &Path) -> Result<PfmImage> {
-    let io = |e: &dyn std::fmt::Display| Error::Io {
-        path: path.display().to_string(),
-        reason: e.to_string(),
-    };
-    let bytes = std::fs::read(path).map_err(|e| io(&e))?;
-    PfmImage::decode(&bytes).map_err(|e| io(&e))
 }
 
 #[cfg(test)]
@@ -1074,81 +878,5 @@ mod tests {
         assert!(bytes[12..].iter().all(|&v| v == 255), "{bytes:?}");
         let tone1 = tone.apply(film.xyz(0, 0).unwrap()).unwrap();
         assert_eq!(&bytes[..3], &tone1.map(|v| (v * 255.0).round() as u8));
-    }
-
-    #[test]
-    fn pfm_stores_rows_bottom_up_little_endian() {
-        let img = PfmImage {
-            width: 2,
-            height: 2,
-            channels: 3,
-            scale: 1.0,
-            samples: (0..12).map(|v| v as f32).collect(),
-        };
-        let bytes = img.encode().unwrap();
-        let header = b"PF\n2 2\n-1.0\n";
-        assert_eq!(&bytes[..header.len()], header);
-        let raster = &bytes[header.len()..];
-        assert_eq!(raster.len(), 48);
-        // The first stored row is the image's bottom row: samples 6..12.
-        let first = f32::from_le_bytes([raster[0], raster[1], raster[2], raster[3]]);
-        assert_eq!(first, 6.0);
-        assert_eq!(PfmImage::decode(&bytes).unwrap(), img);
-        assert_eq!(img.rgb(1, 1), Some([9.0, 10.0, 11.0]));
-        assert_eq!(img.rgb(2, 0), None);
-    }
-
-    #[test]
-    fn pfm_decodes_big_endian_grey_and_loose_whitespace() {
-        let mut bytes = b"Pf  3\t1 \n 2.5\n".to_vec();
-        for v in [1.5f32, -2.0, 1e-30] {
-            bytes.extend_from_slice(&v.to_be_bytes());
-        }
-        let img = PfmImage::decode(&bytes).unwrap();
-        assert_eq!((img.width, img.height, img.channels), (3, 1, 1));
-        assert_eq!(img.scale, 2.5);
-        assert_eq!(img.samples, vec![1.5, -2.0, 1e-30]);
-        assert_eq!(img.rgb(1, 0), Some([-2.0; 3]));
-        // Re-encoding writes little-endian and round-trips.
-        assert_eq!(PfmImage::decode(&img.encode().unwrap()).unwrap(), img);
-    }
-
-    #[test]
-    fn malformed_pfm_is_an_error() {
-        let good = PfmImage {
-            width: 1,
-            height: 1,
-            channels: 3,
-            scale: 1.0,
-            samples: vec![0.0; 3],
-        }
-        .encode()
-        .unwrap();
-        let bad: Vec<Vec<u8>> = vec![
-            vec![],
-            b"P6\n1 1\n-1.0\n".to_vec(),
-            b"PF\n0 1\n-1.0\n".to_vec(),
-            b"PF\n1 x\n-1.0\n".to_vec(),
-            b"PF\n1 1\n0.0\n".to_vec(),
-            b"PF\n1 1\nnan\n".to_vec(),
-            b"PF\n1 1\n-1.0".to_vec(),
-            good[..good.len() - 1].to_vec(),
-            [good.as_slice(), &[0]].concat(),
-        ];
-        for b in bad {
-            assert!(
-                matches!(
-                    PfmImage::decode(&b),
-                    Err(Error::InvalidInput { name: "pfm", .. })
-                ),
-                "{:?}",
-                String::from_utf8_lossy(&b)
-            );
-        }
-        let mut img = PfmImage::decode(&good).unwrap();
-        img.samples.pop();
-        assert!(img.encode().is_err());
-        img.channels = 2;
-        assert!(img.encode().is_err());
     }
 }

@@ -5,6 +5,7 @@
 //! * [`film`]: a spectral [`Film`] that accumulates hero-wavelength samples of relative
 //!   radiance as CIE 1931 XYZ under the sun's spectrum, merges tiles deterministically, and
 //!   writes linear sRGB (PFM) or tone-mapped 8-bit sRGB (PNG, [`ToneMap`]).
+//! * [`image`]: the image files: PNG writing, PFM writing and reading ([`PfmImage`]).
 //! * [`scene`]: the rainbow, fogbow and cloud scenes ([`RainbowScene`], [`FogbowScene`],
 //!   [`CloudScene`]), each building a [`RenderScene`] from a Mie table of its drops.
 //! * [`renderer`]: [`render`] a scene with a single-scattering or path-tracing
@@ -21,10 +22,12 @@
 
 pub mod camera;
 pub mod film;
+pub mod image;
 pub mod renderer;
 pub mod scene;
 
 pub use camera::Camera;
-pub use film::{Film, PfmImage, PixelRect, ToneMap, read_pfm};
+pub use film::{Film, PixelRect, ToneMap};
+pub use image::{PfmImage, read_pfm};
 pub use renderer::{Integrator, RenderSettings, RenderStats, Rendered, render};
 pub use scene::{CloudScene, FogbowScene, RainbowScene, RenderScene, SpectralOptics};
