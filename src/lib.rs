@@ -5,7 +5,8 @@
 //!
 //! The layers, bottom to top (a layer never uses one above it):
 //!
-//! * [`random`], [`quadrature`], [`error`]: random streams, quadrature rules, the one error type.
+//! * [`random`], [`quadrature`], [`special`], [`error`]: random streams, quadrature rules,
+//!   special functions (normal, incomplete gamma, exponential integrals), the one error type.
 //! * [`water`]: the complex refractive index of water, m(λ, T) = n + i k.
 //! * [`spectrum`]: CIE 1931 colour matching, solar and blackbody spectra, XYZ → sRGB.
 //! * [`scatter`]: one drop at one wavelength (Lorenz–Mie, Debye, Airy, ray optics, the
@@ -61,6 +62,7 @@ pub mod random;
 pub mod render;
 pub mod sampling;
 pub mod scatter;
+pub mod special;
 pub mod spectrum;
 pub mod speed_accuracy;
 pub mod table;

@@ -128,11 +128,14 @@
 
 use num_complex::Complex64;
 use rayon::prelude::*;
-use statrs::function::erf::erfc;
-use statrs::function::gamma::{checked_gamma_lr, checked_gamma_ur, ln_gamma};
+use statrs::function::gamma::ln_gamma;
 
 use crate::error::{Error, Range, Result};
+use crate::quadrature::gauss_legendre::composite_gauss_legendre;
 use crate::scatter::model::{Drop, RADIUS_UM, ScatteringModel, check_angles};
+use crate::special::{
+    gamma_p, gamma_q, gamma_upper_quantile, std_normal_cdf, std_normal_pdf, std_normal_sf,
+};
 
 /// The smallest radius any quadrature uses, in µm.
 pub const MIN_RADIUS_UM: f64 = 0.01;
@@ -473,7 +476,7 @@ impl SizeDistribution {
                 let lo = (mean - GAUSS_HALF_WIDTH * sigma).max(MIN_RADIUS_UM);
                 let hi = (mean + GAUSS_HALF_WIDTH * sigma).min(r_max);
                 self.check_nonempty(lo, hi)?;
-                let (x, w) = composite_gauss_legendre(lo, hi, radii)?;
+                let (x, w) = composite_gauss_legendre(lo, hi, radii, PANEL_POINTS)?;
                 let lw = x
                     .iter()
                     .zip(&w)
@@ -486,7 +489,7 @@ impl SizeDistribution {
                 // Up to 4σ_ln beyond the area-weighted median r_g e^{2σ_ln²} too.
                 let hi = (ln_med + GAUSS_HALF_WIDTH * s_ln + 2.0 * s_ln * s_ln).min(r_max.ln());
                 self.check_nonempty(lo.exp(), hi.exp())?;
-                let (t, w) = composite_gauss_legendre(lo, hi, radii)?;
+                let (t, w) = composite_gauss_legendre(lo, hi, radii, PANEL_POINTS)?;
                 let lw = t
                     .iter()
                     .zip(&w)
@@ -507,7 +510,7 @@ impl SizeDistribution {
                 // D = D_hi t^q: N(D) dD ∝ t^{q(μ+1)−1} e^{−ΛD} dt.
                 let q = gamma_grading(mu);
                 let t_lo = (d_lo / d_hi).powf(1.0 / q);
-                let (t, w) = composite_gauss_legendre(t_lo, 1.0, radii)?;
+                let (t, w) = composite_gauss_legendre(t_lo, 1.0, radii, PANEL_POINTS)?;
                 let d: Vec<f64> = t.iter().map(|t| d_hi * t.powf(q)).collect();
                 let power = q * (mu + 1.0) - 1.0;
                 let lw = t
@@ -1149,51 +1152,8 @@ pub fn size_average_converged(
     })
 }
 
-/// Composite Gauss–Legendre on [a, b] with exactly n nodes: one panel for n ≤
-/// [`PANEL_POINTS`], else ⌈n/8⌉ equal panels of ⌊n/panels⌋ or one more nodes.
-fn composite_gauss_legendre(a: f64, b: f64, n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
-    let panels = n.div_ceil(PANEL_POINTS);
-    let base = n / panels;
-    let extra = n % panels;
-    let rule_base = crate::quadrature::gauss_legendre(base)?;
-    let rule_more = if extra > 0 {
-        Some(crate::quadrature::gauss_legendre(base + 1)?)
-    } else {
-        None
-    };
-    let h = (b - a) / panels as f64;
-    let mut x = Vec::with_capacity(n);
-    let mut w = Vec::with_capacity(n);
-    for p in 0..panels {
-        let (t, tw) = match (&rule_more, p < extra) {
-            (Some(r), true) => r,
-            _ => &rule_base,
-        };
-        let left = a + h * p as f64;
-        for (t, tw) in t.iter().zip(tw) {
-            x.push(left + 0.5 * h * (t + 1.0));
-            w.push(0.5 * h * tw);
-        }
-    }
-    Ok((x, w))
-}
-
 fn gauss(x: f64, mean: f64, sigma: f64) -> f64 {
     std_normal_pdf((x - mean) / sigma)
-}
-
-fn std_normal_pdf(z: f64) -> f64 {
-    (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt()
-}
-
-/// Φ(z), accurate in the lower tail.
-fn std_normal_cdf(z: f64) -> f64 {
-    0.5 * erfc(-z / std::f64::consts::SQRT_2)
-}
-
-/// 1 − Φ(z), accurate in the upper tail.
-fn std_normal_sf(z: f64) -> f64 {
-    0.5 * erfc(z / std::f64::consts::SQRT_2)
 }
 
 /// ∫_{z1}^{z2} (μ + σz)² φ(z) dz, z2 may be +∞.
@@ -1241,28 +1201,6 @@ fn normal_outside(mean: f64, sigma: f64, lo: f64, hi: f64) -> (f64, f64) {
     (number, area)
 }
 
-/// P(a, x), the regularised lower incomplete gamma function (0 at x ≤ 0).
-fn gamma_p(a: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        0.0
-    } else if x.is_infinite() {
-        1.0
-    } else {
-        checked_gamma_lr(a, x).unwrap_or(f64::NAN)
-    }
-}
-
-/// Q(a, x) = 1 − P(a, x), accurate in the upper tail.
-fn gamma_q(a: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        1.0
-    } else if x.is_infinite() {
-        0.0
-    } else {
-        checked_gamma_ur(a, x).unwrap_or(f64::NAN)
-    }
-}
-
 /// The grading q of the gamma variable t = (D/D_hi)^{1/q}, in which the number integrand is
 /// t^{q(μ+1)−1} e^{−ΛD_hi t^q} times a function of D = D_hi t^q: the smallest q ≤ 4 that
 /// makes q(μ+1) an integer (then it is analytic in t: q = 1 for μ = 0, 1, 2, …, 2 for
@@ -1276,48 +1214,4 @@ fn gamma_grading(mu: f64) -> f64 {
         }
     }
     (5.0 / (mu + 1.0)).ceil().max(2.0)
-}
-
-/// The y with Q(a, y) = tail, by bisection (a > 0, 0 < tail < 1).
-fn gamma_upper_quantile(a: f64, tail: f64) -> f64 {
-    let (mut lo, mut hi) = (0.0, a + 10.0);
-    while gamma_q(a, hi) > tail {
-        lo = hi;
-        hi *= 2.0;
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if gamma_q(a, mid) > tail {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo <= 1e-12 * hi {
-            break;
-        }
-    }
-    hi
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn composite_rule_has_exactly_n_nodes_and_integrates_cubics() {
-        for n in [1, 2, 7, 8, 9, 20, 64, 100] {
-            let (x, w) = composite_gauss_legendre(1.0, 3.0, n).unwrap();
-            assert_eq!(x.len(), n);
-            assert!(x.windows(2).all(|p| p[1] > p[0]));
-            let got: f64 = x.iter().zip(&w).map(|(x, w)| w * x * x).sum();
-            let want = (27.0 - 1.0) / 3.0;
-            assert!((got - want).abs() < 1e-12 || n == 1, "n = {n}: {got}");
-        }
-    }
-
-    #[test]
-    fn gamma_quantile_inverts_q() {
-        let y = gamma_upper_quantile(3.0, 1e-12);
-        assert!((gamma_q(3.0, y) / 1e-12 - 1.0).abs() < 1e-6, "{y}");
-    }
 }

@@ -53,13 +53,12 @@
 //!   `transport.json`); the diffuse-illumination identity is derived in
 //!   [`SemiInfinite::diffuse_radiance`].
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 use crate::error::{Error, Range, Result};
 use crate::quadrature::gauss_legendre;
-
-/// Euler's constant γ.
-const EULER_GAMMA: f64 = 0.577_215_664_901_532_9;
+use crate::quadrature::tanh_sinh::{TANH_SINH_LEVELS, tanh_sinh_half_pi};
+use crate::special::{EULER_GAMMA, ei_scaled_asymptotic, ei_series_part, exp_int_e1, exp_int_e2};
 
 /// ω ∈ [0, 1].
 const ALBEDO: Range = Range::closed(0.0, 1.0);
@@ -274,100 +273,6 @@ pub fn single_transmittance_isotropic(omega: f64, tau: f64, mu0: f64) -> Result<
     };
     let bracket = exp_int_e2(tau) - c + mu0 * (exp_int_e1(tau) + tail);
     Ok(0.5 * omega * bracket)
-}
-
-/// E₁(x) for x > 0: the series −γ − ln x − Σ_{k≥1} (−x)^k/(k·k!) for x ≤ 1, else the
-/// continued fraction of Abramowitz & Stegun 5.1.22.
-fn exp_int_e1(x: f64) -> f64 {
-    if x <= 1.0 {
-        let mut sum = 0.0;
-        let mut term = 1.0; // (−x)^k / k!
-        for k in 1..60 {
-            term *= -x / k as f64;
-            let add = term / k as f64;
-            sum += add;
-            if add.abs() < 1e-17 * sum.abs().max(1e-300) {
-                break;
-            }
-        }
-        -EULER_GAMMA - x.ln() - sum
-    } else {
-        exp_int_continued_fraction(1, x)
-    }
-}
-
-/// E₂(x) for x ≥ 0: e^{−x} − x E₁(x) for x ≤ 1 (no cancellation there), else the continued
-/// fraction.
-fn exp_int_e2(x: f64) -> f64 {
-    if x == 0.0 {
-        1.0
-    } else if x <= 1.0 {
-        (-x).exp() - x * exp_int_e1(x)
-    } else {
-        exp_int_continued_fraction(2, x)
-    }
-}
-
-/// Eₙ(x) = e^{−x} / (x + n − 1·n/(x + n + 2 − 2(n + 1)/(x + n + 4 − …))) for x > 1,
-/// evaluated by the modified Lentz method.
-fn exp_int_continued_fraction(n: u32, x: f64) -> f64 {
-    let tiny = 1e-300;
-    let nf = n as f64;
-    let b0 = x + nf;
-    let mut f = b0;
-    let mut c = b0;
-    let mut d = 0.0;
-    for k in 1..500 {
-        let kf = k as f64;
-        let a = -kf * (nf - 1.0 + kf);
-        let b = x + nf + 2.0 * kf;
-        d = b + a * d;
-        if d.abs() < tiny {
-            d = tiny;
-        }
-        d = 1.0 / d;
-        c = b + a / c;
-        if c.abs() < tiny {
-            c = tiny;
-        }
-        let delta = c * d;
-        f *= delta;
-        if (delta - 1.0).abs() < 1e-16 {
-            break;
-        }
-    }
-    (-x).exp() / f
-}
-
-/// Σ_{k≥1} x^k/(k·k!) for 0 ≤ x ≤ 40 (all terms positive): Ei(x) − γ − ln x.
-fn ei_series_part(x: f64) -> f64 {
-    let mut sum = 0.0;
-    let mut term = 1.0; // x^k / k!
-    for k in 1..400 {
-        term *= x / k as f64;
-        let add = term / k as f64;
-        sum += add;
-        if add < 1e-17 * sum {
-            break;
-        }
-    }
-    sum
-}
-
-/// e^{−x} Ei(x) ≈ (1/x) Σ_{k≥0} k!/x^k for x > 40, summed to its smallest term (relative
-/// error below 1e−16 there).
-fn ei_scaled_asymptotic(x: f64) -> f64 {
-    let mut sum = 1.0;
-    let mut term = 1.0;
-    for k in 1..200 {
-        let next = term * k as f64 / x;
-        if next > term || next < 1e-17 {
-            break;
-        }
-        term = next;
-        sum += term;
-    }
-    sum / x
 }
 
 // ------------------------------------------------------------------------------------------
@@ -615,48 +520,6 @@ fn one_minus_x_cot_x(x: f64, complement: f64) -> f64 {
     } else {
         1.0 - x * complement.tan()
     }
-}
-
-/// Halvings of the tanh-sinh step, from 1/2 down to 2⁻¹⁰.
-const TANH_SINH_LEVELS: usize = 9;
-
-/// ∫₀^{π/2} f(θ, π/2 − θ) dθ by the tanh-sinh rule θ = (π/4)(1 + tanh((π/2) sinh u)),
-/// u ∈ [−4, 4] (beyond, the weights are below 10⁻³⁵), the step halved until two estimates
-/// agree to `tol` (relative, or absolute below 1). `None` if they never do.
-fn tanh_sinh_half_pi(f: impl Fn(f64, f64) -> f64, tol: f64) -> Option<f64> {
-    const U_MAX: f64 = 4.0;
-    // The term at u: f(θ, δ) dθ/du, with θ and δ = π/2 − θ both without cancellation.
-    let term = |u: f64| {
-        let v = FRAC_PI_2 * u.sinh();
-        let e = (-2.0 * v).exp();
-        let theta = FRAC_PI_2 / (1.0 + e);
-        let delta = FRAC_PI_2 * e / (1.0 + e);
-        let cv = v.cosh();
-        let weight = PI * PI / 8.0 * u.cosh() / (cv * cv);
-        if weight == 0.0 {
-            0.0
-        } else {
-            f(theta, delta) * weight
-        }
-    };
-    let mut h = 0.5;
-    let n0 = (U_MAX / h) as i64;
-    let mut sum: f64 = (-n0..=n0).map(|k| term(k as f64 * h)).sum();
-    let mut estimate = h * sum;
-    for _ in 0..TANH_SINH_LEVELS {
-        h *= 0.5;
-        let n = (U_MAX / h) as i64;
-        sum += (-n..=n)
-            .filter(|k| k % 2 != 0)
-            .map(|k| term(k as f64 * h))
-            .sum::<f64>();
-        let next = h * sum;
-        if (next - estimate).abs() <= tol * next.abs().max(1.0) {
-            return Some(next);
-        }
-        estimate = next;
-    }
-    None
 }
 
 // ------------------------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-//! Gauss–Legendre quadrature on [−1, 1].
+//! Gauss–Legendre quadrature on [−1, 1], and its composite form on [a, b].
 //!
 //! An n-point rule integrates polynomials of degree ≤ 2n − 1 exactly. |S₁|² and |S₂|² of an
 //! N-term Mie series are polynomials of degree 2N in μ = cos θ (πₙ has degree n − 1, τₙ
@@ -47,6 +47,46 @@ pub fn gauss_legendre(n: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     Ok((nodes, weights))
 }
 
+/// Composite Gauss–Legendre on [a, b] with exactly n nodes: one panel for n ≤
+/// `panel_points`, else ⌈n/panel_points⌉ equal panels of ⌊n/panels⌋ or one more nodes.
+pub fn composite_gauss_legendre(
+    a: f64,
+    b: f64,
+    n: usize,
+    panel_points: usize,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    if panel_points == 0 {
+        return Err(Error::InvalidInput {
+            name: "panel_points",
+            reason: "must be at least 1, got 0".into(),
+        });
+    }
+    let panels = n.div_ceil(panel_points);
+    let base = n / panels;
+    let extra = n % panels;
+    let rule_base = gauss_legendre(base)?;
+    let rule_more = if extra > 0 {
+        Some(gauss_legendre(base + 1)?)
+    } else {
+        None
+    };
+    let h = (b - a) / panels as f64;
+    let mut x = Vec::with_capacity(n);
+    let mut w = Vec::with_capacity(n);
+    for p in 0..panels {
+        let (t, tw) = match (&rule_more, p < extra) {
+            (Some(r), true) => r,
+            _ => &rule_base,
+        };
+        let left = a + h * p as f64;
+        for (t, tw) in t.iter().zip(tw) {
+            x.push(left + 0.5 * h * (t + 1.0));
+            w.push(0.5 * h * tw);
+        }
+    }
+    Ok((x, w))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -64,6 +104,18 @@ mod tests {
                 "n = {n}: {got}"
             );
             assert!((w.iter().sum::<f64>() - 2.0).abs() < 1e-13);
+        }
+    }
+
+    #[test]
+    fn composite_rule_has_exactly_n_nodes_and_integrates_cubics() {
+        for n in [1, 2, 7, 8, 9, 20, 64, 100] {
+            let (x, w) = composite_gauss_legendre(1.0, 3.0, n, 8).unwrap();
+            assert_eq!(x.len(), n);
+            assert!(x.windows(2).all(|p| p[1] > p[0]));
+            let got: f64 = x.iter().zip(&w).map(|(x, w)| w * x * x).sum();
+            let want = (27.0 - 1.0) / 3.0;
+            assert!((got - want).abs() < 1e-12 || n == 1, "n = {n}: {got}");
         }
     }
 }
