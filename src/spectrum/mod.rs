@@ -10,6 +10,7 @@
 //! * [`blackbody`]: Planck's law, and a blackbody sun of 5778 K seen from the Earth.
 //! * [`srgb`]: XYZ ↔ linear sRGB (IEC 61966-2-1, D65), the sRGB transfer curve and gamut
 //!   mapping.
+//! * [`ciede2000`]: CIE L*a*b* and the colour differences ΔE*ab and CIEDE2000 ΔE₀₀.
 //! * [`tabulated`]: the interpolated tables behind `cie` and `solar`.
 //!
 //! A spectrum is anything that implements [`Spectrum`]: a closure `Fn(f64) -> f64` of the
@@ -38,6 +39,7 @@
 
 pub mod blackbody;
 pub mod cie;
+pub mod ciede2000;
 pub mod solar;
 pub mod srgb;
 pub mod tabulated;

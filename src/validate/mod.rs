@@ -299,11 +299,6 @@ pub struct Report {
     pub pass: bool,
 }
 
-/// Runs every section with the full sample counts. See [`run`].
-pub fn run_all(root: &Path, progress: Progress<'_>) -> Result<Report> {
-    run(root, &Options::default(), progress)
-}
-
 /// Runs the sections of `options` against the data under `root` (the crate root, holding
 /// `validation/`). An error means the suite could not run (no `validation/references`, a
 /// malformed reference file); a disagreement is a failed [`Check`], never an error.

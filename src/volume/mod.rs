@@ -3,7 +3,8 @@
 //! Figure 5) beside unbiased ones.
 //!
 //! * [`medium`]: rays, the [`Density`] trait, homogeneous slabs and boxes.
-//! * [`grid`]: density grids (trilinear), Mitsuba's `.vol` format, a procedural cloud.
+//! * [`grid`]: density grids (trilinear) and Mitsuba's `.vol` format.
+//! * [`noise`]: value noise and its fractal sum; [`cloud`]: a procedural cumulus grid.
 //! * [`optics`]: σ_t, albedo and phase function per wavelength.
 //! * [`light`]: the sun with its disc, the paper's planar light, a uniform environment.
 //! * [`reference`](mod@reference): answers known in closed form (single scattering in a slab,
@@ -43,11 +44,13 @@
 //! a scattered `wo` has cos θ = wi · wo. Radiance is relative to the sun's irradiance E⊥ (or
 //! to a light's radiance). A medium's σ_t(x, λ) = d(x) · σ_t(λ).
 
+pub mod cloud;
 pub mod estimate;
 pub mod grid;
 pub mod integrator;
 pub mod light;
 pub mod medium;
+pub mod noise;
 pub mod optics;
 pub mod path;
 pub mod reference;

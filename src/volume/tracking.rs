@@ -153,18 +153,6 @@ impl<'a, const N: usize> Medium<'a, N> {
         self.density
     }
 
-    /// σ_t of lane j at x.
-    #[inline]
-    pub fn sigma_t_at(&self, j: usize, x: DVec3) -> f64 {
-        self.density.density(x) * self.sigma_t[j]
-    }
-
-    /// σ_s of lane j at x.
-    #[inline]
-    pub fn sigma_s_at(&self, j: usize, x: DVec3) -> f64 {
-        self.density.density(x) * self.sigma_s[j]
-    }
-
     /// Per-lane extinction at unit density.
     pub fn sigma_t(&self) -> [f64; N] {
         self.sigma_t
