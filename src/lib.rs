@@ -5,6 +5,8 @@
 //!
 //! The layers, bottom to top (a layer never uses one above it):
 //!
+//! * [`random`], [`quadrature`], [`special`], [`error`]: random streams, quadrature rules,
+//!   special functions (normal, incomplete gamma, exponential integrals), the one error type.
 //! * [`water`]: the complex refractive index of water, m(λ, T) = n + i k.
 //! * [`spectrum`]: CIE 1931 colour matching, solar and blackbody spectra, XYZ → sRGB.
 //! * [`scatter`]: one drop at one wavelength (Lorenz–Mie, Debye, Airy, ray optics, the
@@ -56,9 +58,11 @@ pub mod atomic;
 pub mod error;
 pub mod plot;
 pub mod quadrature;
+pub mod random;
 pub mod render;
 pub mod sampling;
 pub mod scatter;
+pub mod special;
 pub mod spectrum;
 pub mod speed_accuracy;
 pub mod table;
