@@ -139,7 +139,14 @@ pub fn list(flag: &str, s: &str, range: Range) -> Result<Vec<f64>, CliError> {
             ));
         }
         let n = steps as usize + 1;
-        let mut v: Vec<f64> = (0..n).map(|i| start + i as f64 * step).collect();
+        let decimals = [parts[0], parts[2]]
+            .iter()
+            .map(|p| decimals_of(p))
+            .max()
+            .unwrap_or(0);
+        let mut v: Vec<f64> = (0..n)
+            .map(|i| round_to(start + i as f64 * step, decimals))
+            .collect();
         // Both ends included: the last value is `stop` when the step divides the span.
         if let Some(last) = v.last_mut()
             && (stop - *last).abs() <= 1e-9 * step
@@ -161,6 +168,24 @@ pub fn list(flag: &str, s: &str, range: Range) -> Result<Vec<f64>, CliError> {
         }
     }
     Ok(values)
+}
+
+/// The decimals a number is written with (`0.25` has 2, `1e-3` has 3, `10` none): what a
+/// range's values are rounded to. At most 15, beyond which f64 has no digits to round.
+fn decimals_of(s: &str) -> u32 {
+    let s = s.trim().to_ascii_lowercase();
+    let (mantissa, exp) = match s.split_once('e') {
+        Some((m, e)) => (m.to_string(), e.parse::<i64>().unwrap_or(0)),
+        None => (s.clone(), 0),
+    };
+    let frac = mantissa.split_once('.').map_or(0, |(_, f)| f.len() as i64);
+    (frac - exp).clamp(0, 15) as u32
+}
+
+/// `v` rounded to `decimals` decimals: the f64 nearest the decimal number, found by printing
+/// and parsing, so `0.1 + 2·0.1` reads 0.3 and not 0.30000000000000004.
+fn round_to(v: f64, decimals: u32) -> f64 {
+    format!("{v:.*}", decimals as usize).parse().unwrap_or(v)
 }
 
 /// A complex index `n+ki`, `n-ki` (rejected: k < 0), `n,k` or `n`.
@@ -255,6 +280,37 @@ mod tests {
         assert_eq!(v[1800], 180.0);
         assert_eq!(list("--a", "0,30,90", ANY).unwrap(), vec![0.0, 30.0, 90.0]);
         assert_eq!(list("--a", "380:780:50", ANY).unwrap().len(), 9);
+    }
+
+    /// Values are start + i·step rounded to the decimals the range is written with: no
+    /// 0.30000000000000004, and 0:180:0.1 is exactly symmetric (θ + θ' = 180 to the bit), the
+    /// pairing the Mie kernel's mirrored path needs.
+    #[test]
+    fn range_values_are_rounded_to_the_steps_decimals() {
+        let v = list("--a", "0:180:0.1", ANY).unwrap();
+        assert_eq!(v[3], 0.3);
+        for (a, b) in v.iter().zip(v.iter().rev()) {
+            assert_eq!(a + b, 180.0, "{a} + {b}");
+        }
+        for (i, x) in v.iter().enumerate() {
+            assert_eq!(
+                *x,
+                format!("{:.1}", i as f64 / 10.0).parse::<f64>().unwrap()
+            );
+        }
+        let w = list("--a", "656:657:0.1", ANY).unwrap();
+        assert_eq!(w[4], 656.4);
+        assert_eq!(
+            list("--a", "0:1:2.5e-1", ANY).unwrap(),
+            vec![0.0, 0.25, 0.5, 0.75, 1.0]
+        );
+        assert_eq!(
+            list("--a", "0.05:0.2:0.05", ANY).unwrap(),
+            vec![0.05, 0.1, 0.15, 0.2]
+        );
+        assert_eq!(decimals_of("1e-3"), 3);
+        assert_eq!(decimals_of("12.50"), 2);
+        assert_eq!(decimals_of("1.5e2"), 0);
     }
 
     #[test]
