@@ -9,7 +9,7 @@ use std::hint::black_box;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use droplet::scatter::airy::AiryModel;
 use droplet::scatter::debye::Debye;
-use droplet::scatter::geometric::{Geometric, GeometricInterference};
+use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
 use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::water::{IndexModel, Water};
@@ -31,8 +31,8 @@ fn models(c: &mut Criterion) {
         Box::new(MieModel),
         Box::new(Debye::new(2).unwrap()),
         Box::new(AiryModel::new(10).unwrap()),
-        Box::new(Geometric::new(10, true, true).unwrap()),
-        Box::new(GeometricInterference::new(10, true, true).unwrap()),
+        Box::new(Geometric::new(10, GeometricTerms::ALL).unwrap()),
+        Box::new(GeometricInterference::new(10, GeometricTerms::ALL).unwrap()),
     ];
     let mut group = c.benchmark_group("models_3600_angles");
     group.sample_size(10);

@@ -117,7 +117,7 @@ fn inverse_cdf(c: &mut Criterion) {
 }
 
 fn mie_column() -> TableColumn {
-    table::mie_water_table(500.0, &[550.0], 1e-3, true)
+    table::mie_water_table(500.0, &[550.0], 1e-3, table::SunProfile::Uniform)
         .unwrap()
         .columns
         .remove(0)

@@ -16,7 +16,9 @@ use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
 fn samplers(c: &mut Criterion) {
-    let t = droplet::table::mie_water_table(500.0, &[550.0], 1e-3, true).unwrap();
+    let t =
+        droplet::table::mie_water_table(500.0, &[550.0], 1e-3, droplet::table::SunProfile::Uniform)
+            .unwrap();
     let col = t.columns[0].clone();
     let importance = PhaseSampler::new(&col).unwrap();
     let naive = UniformSphere::new(col);

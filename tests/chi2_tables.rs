@@ -29,8 +29,11 @@ fn column(
         distribution,
         wavelengths_nm: vec![550.0],
         tolerance: 1e-3,
-        sun_disc,
-        limb_darkening: false,
+        sun: if sun_disc {
+            droplet::table::SunProfile::Uniform
+        } else {
+            droplet::table::SunProfile::Point
+        },
         polarised: false,
     };
     table::build(&spec, source, &|| {})

@@ -204,7 +204,7 @@ fn bad_input_is_a_one_line_error_with_exit_code_2() {
                 "--angles-deg",
                 "0",
             ],
-            "--wavelength-nm",
+            "--wavelengths-nm",
         ),
         (
             &[
@@ -216,7 +216,7 @@ fn bad_input_is_a_one_line_error_with_exit_code_2() {
                 "--angles-deg",
                 "0",
             ],
-            "--wavelength-nm",
+            "--wavelengths-nm",
         ),
         (
             &[
@@ -989,4 +989,248 @@ fn radii_json_has_the_documented_shape_and_refuses_bad_input() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(err.trim().lines().count(), 1, "{bad:?}: {err}");
     }
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("droplet-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = droplet(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn refused(args: &[&str]) -> String {
+    let out = droplet(args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    err
+}
+
+/// A table records its recipe and the crate version, and the recipe's flags build the same
+/// table again, bit for bit (a 10 µm drop, a 0.1 nm range, Gauss radii under a
+/// limb-darkened sun, so every setting is exercised). `--sun` and the old two flags agree.
+#[test]
+fn a_table_records_how_it_was_made_and_its_flags_rebuild_it() {
+    let dir = temp_dir("recipe");
+    let (a, b, c) = (dir.join("a.json"), dir.join("b.json"), dir.join("c.json"));
+    let first = [
+        "table",
+        "--radius-um",
+        "10",
+        "--distribution",
+        "lognormal:0.2",
+        "--radii",
+        "3",
+        "--radius-rule",
+        "gauss",
+        "--sun",
+        "limb-darkened-disc",
+        "--wavelengths-nm",
+        "550:550.2:0.1",
+        "--tolerance",
+        "1e-2",
+    ];
+    let mut args: Vec<&str> = first.to_vec();
+    let a_s = a.display().to_string();
+    args.extend(["--out", &a_s]);
+    ok(&args);
+    let t: Value = serde_json::from_str(&std::fs::read_to_string(&a).unwrap()).unwrap();
+    let p = &t["provenance"];
+    assert_eq!(p["crate_version"], env!("CARGO_PKG_VERSION"));
+    let r = &p["recipe"];
+    assert_eq!(r["model"]["kind"], "mie");
+    assert_eq!(r["distribution"]["kind"], "log-normal");
+    assert_eq!(r["rule"], "gauss");
+    assert_eq!(r["sun"], "limb-darkened-disc");
+    assert_eq!(r["index"]["kind"], "water");
+    assert_eq!(r["index"]["model"], "iapws");
+    let w: Vec<f64> = serde_json::from_value(r["wavelengths_nm"].clone()).unwrap();
+    assert_eq!(w, vec![550.0, 550.1, 550.2]);
+    assert_eq!(
+        (t["sun_disc"].clone(), t["limb_darkening"].clone()),
+        (true.into(), true.into())
+    );
+    // The recipe's own flags.
+    let table = droplet::table::io::read(&a).unwrap();
+    let recipe = table.provenance.as_ref().unwrap().recipe.clone();
+    let mut again: Vec<String> = vec!["table".into()];
+    again.extend(recipe.args());
+    again.extend(["--out".into(), b.display().to_string()]);
+    let again: Vec<&str> = again.iter().map(String::as_str).collect();
+    ok(&again);
+    assert_eq!(droplet::table::io::read(&b).unwrap(), table);
+    // The old flags give the same table.
+    let mut old: Vec<&str> = first
+        .iter()
+        .copied()
+        .filter(|f| *f != "--sun" && *f != "limb-darkened-disc")
+        .collect();
+    let c_s = c.display().to_string();
+    old.extend(["--sun-disc", "--limb-darkening", "--out", &c_s]);
+    let old: Vec<&str> = old
+        .iter()
+        .map(|s| {
+            if *s == "--radius-rule" {
+                "--gauss-radii"
+            } else {
+                s
+            }
+        })
+        .filter(|s| *s != "gauss")
+        .collect();
+    ok(&old);
+    assert_eq!(droplet::table::io::read(&c).unwrap(), table);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A wavelength from a 0.1 nm range is named as it is written (656.4, not
+/// 656.4000000000001), and one the table lacks is an error naming the nearest five.
+#[test]
+fn slab_reads_a_table_wavelength_by_its_name_and_names_the_nearest_when_absent() {
+    let dir = temp_dir("slab-table");
+    let t = dir.join("t.json");
+    let t_s = t.display().to_string();
+    ok(&[
+        "table",
+        "--radius-um",
+        "1",
+        "--wavelengths-nm",
+        "656:656.5:0.1",
+        "--tolerance",
+        "1e-2",
+        "--out",
+        &t_s,
+    ]);
+    let table = droplet::table::io::read(&t).unwrap();
+    assert_eq!(
+        table.wavelengths_nm(),
+        vec![656.0, 656.1, 656.2, 656.3, 656.4, 656.5]
+    );
+    let slab = |nm: &str| {
+        vec![
+            "slab".to_string(),
+            "--albedo".into(),
+            "0.9".into(),
+            "--optical-depth".into(),
+            "1".into(),
+            "--samples".into(),
+            "1000".into(),
+            "--phase".into(),
+            format!("table:{t_s}@{nm}"),
+            "--json".into(),
+        ]
+    };
+    let args = slab("656.4");
+    let v = json(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(v["reflectance"].as_f64().unwrap() > 0.0);
+    let args = slab("656.42");
+    let err = refused(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        err.contains("--phase") && err.contains("656.4, 656.5, 656.3, 656.2, 656.1 nm"),
+        "{err}"
+    );
+    assert!(!err.contains("656, "), "at most five: {err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `render --table FILE` renders with a table `droplet table` wrote (CSV too); a table that
+/// cannot be read, or one given with --wavelengths-nm, is refused.
+#[test]
+fn render_uses_a_table_file() {
+    let dir = temp_dir("render-table");
+    let (t, csv, png) = (
+        dir.join("fog.json"),
+        dir.join("fog.csv"),
+        dir.join("fog.png"),
+    );
+    let (t_s, csv_s, png_s) = (
+        t.display().to_string(),
+        csv.display().to_string(),
+        png.display().to_string(),
+    );
+    let table = [
+        "table",
+        "--radius-um",
+        "15",
+        "--sun-disc",
+        "--wavelengths-nm",
+        "400:700:150",
+        "--tolerance",
+        "1e-2",
+    ];
+    ok(&[&table[..], &["--out", &t_s]].concat());
+    ok(&[&table[..], &["--format", "csv", "--out", &csv_s]].concat());
+    let render = |file: &str| {
+        vec![
+            "render",
+            "--scene",
+            "fogbow",
+            "--integrator",
+            "single",
+            "--spp",
+            "1",
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "--table",
+            file,
+            "--out",
+            &png_s,
+        ]
+        .into_iter()
+        .map(String::from)
+        .collect::<Vec<String>>()
+    };
+    for file in [&t_s, &csv_s] {
+        let args = render(file);
+        ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+        assert!(png.exists());
+        std::fs::remove_file(&png).unwrap();
+    }
+    let missing = dir.join("missing.json").display().to_string();
+    let args = render(&missing);
+    let err = refused(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(err.contains("--table"), "{err}");
+    let mut args = render(&t_s);
+    args.extend(["--wavelengths-nm".into(), "450,550".into()]);
+    let out = droplet(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!png.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Ranges print their values as written: 0:0.5:0.1 gives 0.3, not 0.30000000000000004;
+/// `mie` takes the others' --wavelengths-nm and its old --wavelength-nm alike.
+#[test]
+fn ranges_print_as_written_and_mie_takes_both_wavelength_spellings() {
+    let base = [
+        "mie",
+        "--radius-um",
+        "1",
+        "--angles-deg",
+        "0:0.5:0.1",
+        "--json",
+    ];
+    let a = ok(&[&base[..], &["--wavelengths-nm", "550"]].concat());
+    let b = ok(&[&base[..], &["--wavelength-nm", "550"]].concat());
+    assert_eq!(a, b);
+    assert!(!a.contains("0000000"), "{a}");
+    let v: Value = serde_json::from_str(&a).unwrap();
+    let angles: Vec<f64> = serde_json::from_value(v["angles_deg"].clone()).unwrap();
+    assert_eq!(angles, vec![0.0, 0.1, 0.2, 0.3, 0.4, 0.5]);
+    let help = ok(&["mie", "--help"]);
+    assert!(
+        help.contains("--wavelengths-nm") && help.contains("wavelength-nm"),
+        "{help}"
+    );
 }

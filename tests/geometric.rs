@@ -5,9 +5,9 @@
 use std::f64::consts::PI;
 
 use droplet::scatter::geometric::{
-    Geometric, GeometricInterference, MAX_ORDER, branches, deviation_rad, diffraction_amplitude,
-    diffraction_encircled_energy, diffraction_intensity, fold_rad, fresnel_r,
-    order_amplitude_factor, rainbow_angle_rad, rainbow_h, rainbow_incidence_rad,
+    Geometric, GeometricInterference, GeometricTerms, MAX_ORDER, branches, deviation_rad,
+    diffraction_amplitude, diffraction_encircled_energy, diffraction_intensity, fold_rad,
+    fresnel_r, order_amplitude_factor, rainbow_angle_rad, rainbow_h, rainbow_incidence_rad,
 };
 use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
 use droplet::water::daimon_n;
@@ -71,7 +71,7 @@ fn rainbow_angles_match_the_formula_sheet_table() {
 fn each_bow_is_lit_on_its_own_side() {
     let n = daimon_n(550.0, 20.0).unwrap();
     let drop = Drop::new(500.0, 550.0, real(n)).unwrap();
-    let g = Geometric::new(3, false, false).unwrap();
+    let g = Geometric::new(3, GeometricTerms::NONE).unwrap();
     let d = 0.01f64.to_radians();
     let tr2 = rainbow_angle_rad(n, 2).unwrap();
     let tr3 = rainbow_angle_rad(n, 3).unwrap();
@@ -157,7 +157,7 @@ fn fresnel_factors_sum_to_one() {
 #[test]
 fn scattered_energy_is_one_projected_area_per_polarisation() {
     let drop = drop_x(1e4, real(1.333));
-    let g = Geometric::new(MAX_ORDER, false, true).unwrap();
+    let g = Geometric::new(MAX_ORDER, GeometricTerms::DIFFRACTION_ONLY).unwrap();
     let (mut e1, mut e2) = (0.0, 0.0);
     for p in 0..=MAX_ORDER {
         let (a, b) = g.order_energy(&drop, p).unwrap();
@@ -195,7 +195,7 @@ fn scattered_energy_is_one_projected_area_per_polarisation() {
 #[test]
 fn window_averages_conserve_energy_through_caustics() {
     let drop = drop_x(1e4, real(1.333));
-    let g = Geometric::new(100, false, false).unwrap();
+    let g = Geometric::new(100, GeometricTerms::NONE).unwrap();
     let edges: Vec<f64> = (0..=90).map(|j| (2.0 * j as f64).to_radians()).collect();
     let solid = |j: usize| 2.0 * PI * (edges[j].cos() - edges[j + 1].cos());
     for p in [0, 1, 2, 3, 4, 5, 6, 12] {
@@ -226,8 +226,8 @@ fn window_averages_conserve_energy_through_caustics() {
     assert!((q - 2.0).abs() < 1e-6, "Q {q}");
     // Diffraction's windows sum to its encircled energy at π: 1 − J₀² − J₁² at v = πx, i.e.
     // 1 − 2/(π² x) = 1 − 2.0e-5 at x = 1e4 (the pattern's tail beyond the paraxial π).
-    let gd = Geometric::new(0, false, true).unwrap();
-    let g0 = Geometric::new(0, false, false).unwrap();
+    let gd = Geometric::new(0, GeometricTerms::DIFFRACTION_ONLY).unwrap();
+    let g0 = Geometric::new(0, GeometricTerms::NONE).unwrap();
     let (bd, b0) = (
         gd.bucket_intensities(&drop, &edges).unwrap(),
         g0.bucket_intensities(&drop, &edges).unwrap(),
@@ -273,7 +273,7 @@ fn diffraction_carries_one_projected_area() {
 #[test]
 fn single_branch_orders_match_debye_terms() {
     let drop = drop_x(1000.0, real(1.333));
-    let g = Geometric::new(3, false, false).unwrap();
+    let g = Geometric::new(3, GeometricTerms::NONE).unwrap();
     let perp = |p: u32, deg: f64| g.order_intensity(&drop, p, f64::to_radians(deg)).unwrap().0;
     for (deg, want) in [
         (30.0, 7.910e-2),
@@ -313,7 +313,7 @@ fn single_branch_orders_match_debye_terms() {
 fn primary_bow_terms_match_debye_with_interference() {
     let drop = drop_x(1000.0, real(1.333));
     let n = 1.333;
-    let gi = GeometricInterference::new(3, false, false).unwrap();
+    let gi = GeometricInterference::new(3, GeometricTerms::NONE).unwrap();
     let g = gi.incoherent();
     // (Θ, ⊥ Debye, ∥ Debye)
     let table = [
@@ -365,7 +365,7 @@ fn primary_bow_terms_match_debye_with_interference() {
 
 /// Maxima of the coherent p = 2 intensity in [lo, hi] degrees, beyond the caustic window.
 fn p2_maxima(drop: &Drop, lo: f64, hi: f64, perp: bool) -> Vec<f64> {
-    let gi = GeometricInterference::new(2, false, false).unwrap();
+    let gi = GeometricInterference::new(2, GeometricTerms::NONE).unwrap();
     let n = 8000;
     let th: Vec<f64> = (0..n)
         .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
@@ -454,7 +454,7 @@ fn parallel_brewster_zero_is_where_geometric_optics_fails() {
         th2 - tr2
     );
     let drop = Drop::new(1000.0, 550.0, real(n)).unwrap();
-    let g = Geometric::new(3, false, false).unwrap();
+    let g = Geometric::new(3, GeometricTerms::NONE).unwrap();
     let (i_perp, i_par) = g.order_intensity(&drop, 3, 110f64.to_radians()).unwrap();
     assert!(i_par / i_perp < 1e-3, "∥/⊥ at 110° = {}", i_par / i_perp);
     assert!(i_par > 0.0);
@@ -467,7 +467,7 @@ fn parallel_brewster_zero_is_where_geometric_optics_fails() {
 #[test]
 fn interference_averages_to_the_incoherent_model() {
     let drop = drop_x(1e4, real(1.333));
-    let gi = GeometricInterference::new(3, false, false).unwrap();
+    let gi = GeometricInterference::new(3, GeometricTerms::NONE).unwrap();
     let g = gi.incoherent();
     let (lo, hi) = (145f64.to_radians(), 150f64.to_radians());
     let n = 4001;
@@ -518,11 +518,11 @@ fn interference_follows_mie_ripple() {
     };
     let th = grid(10.0, 20.0);
     let mie = MieModel.intensities(&drop, &th).unwrap();
-    let coh = GeometricInterference::new(10, false, true)
+    let coh = GeometricInterference::new(10, GeometricTerms::DIFFRACTION_ONLY)
         .unwrap()
         .intensities(&drop, &th)
         .unwrap();
-    let inc = Geometric::new(10, false, true)
+    let inc = Geometric::new(10, GeometricTerms::DIFFRACTION_ONLY)
         .unwrap()
         .intensities(&drop, &th)
         .unwrap();
@@ -530,11 +530,11 @@ fn interference_follows_mie_ripple() {
     assert!(lc < 0.2 && li > 0.3, "coherent {lc}, incoherent {li}");
     let th = grid(0.2, 5.0);
     let mie = MieModel.intensities(&drop, &th).unwrap();
-    let coh = GeometricInterference::new(10, false, true)
+    let coh = GeometricInterference::new(10, GeometricTerms::DIFFRACTION_ONLY)
         .unwrap()
         .intensities(&drop, &th)
         .unwrap();
-    let rays = GeometricInterference::new(10, false, false)
+    let rays = GeometricInterference::new(10, GeometricTerms::NONE)
         .unwrap()
         .intensities(&drop, &th)
         .unwrap();
@@ -562,9 +562,9 @@ fn every_intensity_is_finite() {
     th.extend([0.0, PI, 1e-12, PI - 1e-12]);
     let models: [&dyn ScatteringModel; 4] = [
         &Geometric::default(),
-        &Geometric::new(20, true, false).unwrap(),
+        &Geometric::new(20, GeometricTerms::ABSORPTION_ONLY).unwrap(),
         &GeometricInterference::default(),
-        &GeometricInterference::new(20, true, false).unwrap(),
+        &GeometricInterference::new(20, GeometricTerms::ABSORPTION_ONLY).unwrap(),
     ];
     for x in [10.0, 1000.0, 1e5] {
         for m in [real(n), Complex64::new(n, 1e-4)] {
@@ -605,7 +605,7 @@ fn every_intensity_is_finite() {
 #[test]
 fn absorption_bookkeeping() {
     let drop = drop_x(1000.0, Complex64::new(1.333, 1e-4));
-    let g = Geometric::new(MAX_ORDER, true, true).unwrap();
+    let g = Geometric::new(MAX_ORDER, GeometricTerms::ALL).unwrap();
     let q = g.efficiencies(&drop).unwrap();
     let (mut e1, mut e2) = (0.0, 0.0);
     for p in 0..=MAX_ORDER {
@@ -618,7 +618,7 @@ fn absorption_bookkeeping() {
     assert!((q_abs - (1.0 - 0.5 * (e1 + e2) / PI)).abs() < 1e-9);
     assert!((q.q_sca.unwrap() + q_abs - q.q_ext.unwrap()).abs() < 1e-15);
     assert!((q.q_ext.unwrap() - 2.0).abs() < 1e-9);
-    let q0 = Geometric::new(10, false, true)
+    let q0 = Geometric::new(10, GeometricTerms::DIFFRACTION_ONLY)
         .unwrap()
         .efficiencies(&drop)
         .unwrap();
@@ -629,8 +629,8 @@ fn absorption_bookkeeping() {
 #[test]
 fn bad_input_is_an_error() {
     let drop = drop_x(1000.0, real(1.333));
-    assert!(Geometric::new(MAX_ORDER + 1, true, true).is_err());
-    assert!(GeometricInterference::new(u32::MAX, true, true).is_err());
+    assert!(Geometric::new(MAX_ORDER + 1, GeometricTerms::ALL).is_err());
+    assert!(GeometricInterference::new(u32::MAX, GeometricTerms::ALL).is_err());
     let g = Geometric::default();
     let e = g.order_intensity(&drop, MAX_ORDER + 1, 1.0).unwrap_err();
     assert!(e.to_string().contains("p = 2001"), "{e}");
@@ -660,7 +660,7 @@ fn efficiencies_match_mie_for_large_drops() {
     for (x, k) in [(1e4, 0.0), (1e4, 1e-5), (1e4, 1e-4), (3e4, 1e-5)] {
         let d = drop_x(x, Complex64::new(1.333, k));
         let m = MieModel.efficiencies(&d).unwrap();
-        let g = Geometric::new(200, true, true)
+        let g = Geometric::new(200, GeometricTerms::ALL)
             .unwrap()
             .efficiencies(&d)
             .unwrap();

@@ -11,7 +11,7 @@
 //! 1.0114 ⊥ and 1.0681 ∥, p = 3 at 120° 0.9886 and 1.0211, and 887.5 at 110° ∥.
 
 use droplet::scatter::debye::Debye;
-use droplet::scatter::geometric::Geometric;
+use droplet::scatter::geometric::{Geometric, GeometricTerms};
 use droplet::scatter::model::{Drop, ScatteringModel};
 use num_complex::Complex64;
 
@@ -24,7 +24,7 @@ fn ratio(drop: &Drop, p: u32, deg: f64) -> (f64, f64) {
     let sw: f64 = w.iter().sum();
     let i = Debye::new(p).unwrap().intensities(drop, &theta).unwrap();
     let avg = |v: &[f64]| v.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>() / sw;
-    let g = Geometric::new(p.max(1), false, false).unwrap();
+    let g = Geometric::new(p.max(1), GeometricTerms::NONE).unwrap();
     let (gp, gq) = g.order_intensity(drop, p, deg.to_radians()).unwrap();
     (avg(&i.perp) / gp, avg(&i.par) / gq)
 }

@@ -7,7 +7,7 @@
 
 use std::f64::consts::PI;
 
-use droplet::scatter::geometric::Geometric;
+use droplet::scatter::geometric::{Geometric, GeometricTerms};
 use droplet::scatter::model::{Drop, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc, RayMcResult};
 use num_complex::Complex64;
@@ -33,7 +33,7 @@ struct Expected {
 }
 
 fn expected(drop: &Drop, buckets: usize) -> Expected {
-    let g = Geometric::new(P_ANALYTIC, true, false).unwrap();
+    let g = Geometric::new(P_ANALYTIC, GeometricTerms::ABSORPTION_ONLY).unwrap();
     // θ edges ascending = cos edges descending.
     let edges: Vec<f64> = (0..=buckets)
         .rev()
@@ -231,7 +231,7 @@ fn energy_and_moments_match_the_analytic_model() {
     assert!((e - PI * r.rays_scattered() as f64 / n as f64).abs() < 1e-12);
     let p: f64 = r.phase_per_sr.iter().sum::<f64>() * d_omega;
     assert!((p - 1.0).abs() < 1e-12);
-    let g = Geometric::new(P_ANALYTIC, true, false).unwrap();
+    let g = Geometric::new(P_ANALYTIC, GeometricTerms::ABSORPTION_ONLY).unwrap();
     let q = g.efficiencies(&d).unwrap();
     let f = r.rays_absorbed as f64 / n as f64;
     let qa = q.q_abs.unwrap();

@@ -666,7 +666,9 @@ fn frames_are_orthonormal_at_the_poles() {
 /// built once (~0.5 s in release) and shared.
 fn mie_table() -> &'static DropletTable {
     static T: OnceLock<DropletTable> = OnceLock::new();
-    T.get_or_init(|| table::mie_water_table(500.0, &[550.0], 1e-3, true).unwrap())
+    T.get_or_init(|| {
+        table::mie_water_table(500.0, &[550.0], 1e-3, droplet::table::SunProfile::Uniform).unwrap()
+    })
 }
 
 fn mie_column() -> &'static TableColumn {
@@ -1078,9 +1080,9 @@ fn bad_input_is_an_error() {
         radius_um: 1.0,
         distribution: "mono".into(),
         tolerance: 1e-3,
-        sun_disc: false,
-        limb_darkening: false,
+        sun: Default::default(),
         interpolation: Default::default(),
+        provenance: None,
         columns: vec![],
     };
     assert!(PhaseSampler::for_table(&empty).is_err());

@@ -4,7 +4,7 @@
 
 use std::sync::OnceLock;
 
-use droplet::scatter::geometric::Geometric;
+use droplet::scatter::geometric::{Geometric, GeometricTerms};
 use droplet::scatter::model::Drop;
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::speed_accuracy::models::{
@@ -279,7 +279,7 @@ fn ray_histogram_noise_falls_as_one_over_root_n() {
     let buckets = 1800;
     let exact = |edges_cos: &[f64]| {
         let edges_rad: Vec<f64> = edges_cos.iter().rev().map(|c| c.acos()).collect();
-        let g = Geometric::new(50, true, false).unwrap();
+        let g = Geometric::new(50, GeometricTerms::ABSORPTION_ONLY).unwrap();
         let i = g.bucket_intensities(&drop, &edges_rad).unwrap();
         let mut u = i.unpolarised();
         u.reverse(); // back to ascending cos θ

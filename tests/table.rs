@@ -4,7 +4,9 @@
 use std::f64::consts::PI;
 
 use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
-use droplet::table::{self, ColumnSource, DropletTable, IndexSource, MonoSource, TableSpec, io};
+use droplet::table::{
+    self, ColumnSource, DropletTable, IndexSource, MonoSource, SunProfile, TableSpec, io,
+};
 use droplet::water::{IndexModel, Water};
 
 fn water() -> IndexSource {
@@ -26,8 +28,11 @@ fn spec(radius_um: f64, wavelengths: &[f64], tolerance: f64, sun_disc: bool) -> 
         distribution: "mono".into(),
         wavelengths_nm: wavelengths.to_vec(),
         tolerance,
-        sun_disc,
-        limb_darkening: false,
+        sun: if sun_disc {
+            SunProfile::Uniform
+        } else {
+            SunProfile::Point
+        },
         polarised: true,
     }
 }
@@ -133,7 +138,7 @@ fn the_sun_disc_smooths() {
     let k1 = (1.0 + table::SUN_RADIUS_RAD.cos()) / 2.0;
     assert!((s.g - r.g * k1).abs() < 2e-3, "{} vs {}", s.g, r.g * k1);
     assert_eq!((s.q_ext, s.q_sca), (r.q_ext, r.q_sca));
-    assert!(sun.sun_disc && !raw.sun_disc);
+    assert!(sun.sun.is_disc() && !raw.sun.is_disc());
     // The bow survives smoothing: the sun-averaged primary peak is still there, lower.
     let peak = |c: &droplet::table::TableColumn| {
         (13800..14200)
@@ -167,13 +172,8 @@ fn exports_round_trip() {
         }
     }
     assert_eq!(
-        (
-            csv.model.as_str(),
-            csv.radius_um,
-            csv.tolerance,
-            csv.sun_disc
-        ),
-        ("mie", 30.0, 1e-3, true)
+        (csv.model.as_str(), csv.radius_um, csv.tolerance, csv.sun),
+        ("mie", 30.0, 1e-3, SunProfile::Uniform)
     );
     let dir = std::env::temp_dir().join(format!("droplet-table-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -205,7 +205,7 @@ fn foreign_and_corrupt_files() {
                           "q_ext": 2.0, "q_sca": 2.0, "albedo": 1.0, "g": 0.0}}]}}"#
     );
     let t = io::from_json(&text).unwrap();
-    assert!(!t.sun_disc && (t.columns[0].integral() - 1.0).abs() < 1e-12);
+    assert!(t.sun == SunProfile::Point && (t.columns[0].integral() - 1.0).abs() < 1e-12);
     for bad in [
         "{}".to_string(),
         "not json".to_string(),
@@ -353,11 +353,11 @@ fn equal_area_radii_beat_gauss_radii_on_the_ripple() {
 fn limb_darkened_disc_sharpens_the_bow() {
     let uniform = build(&spec(500.0, &[550.0], 1e-3, true), &mie_source(500.0));
     let darkened_spec = TableSpec {
-        limb_darkening: true,
+        sun: SunProfile::Eddington,
         ..spec(500.0, &[550.0], 1e-3, true)
     };
     let darkened = build(&darkened_spec, &mie_source(500.0));
-    assert!(darkened.limb_darkening && !uniform.limb_darkening);
+    assert!(darkened.sun.is_limb_darkened() && !uniform.sun.is_limb_darkened());
     let c = &darkened.columns[0];
     assert!((c.integral() - 1.0).abs() < 1e-9);
     // The bow and the first minimum outside it, on a 0.001° grid over 136–140°.
@@ -384,7 +384,7 @@ fn limb_darkened_disc_sharpens_the_bow() {
     io::write_json(&darkened, &j).unwrap();
     io::write_csv(&darkened, &v).unwrap();
     assert_eq!(io::read(&j).unwrap(), darkened);
-    assert!(io::read(&v).unwrap().limb_darkening);
+    assert_eq!(io::read(&v).unwrap().sun, SunProfile::Eddington);
     // A file claiming a limb-darkened disc without the disc is refused.
     let text = std::fs::read_to_string(&j)
         .unwrap()
@@ -393,10 +393,6 @@ fn limb_darkened_disc_sharpens_the_bow() {
     assert!(e.to_string().contains("limb_darkening"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
     // Without the disc: refused, naming the parameter.
-    let bad = TableSpec {
-        limb_darkening: true,
-        ..spec(500.0, &[550.0], 1e-3, false)
-    };
-    let e = table::build(&bad, &mie_source(500.0), &|| {}).unwrap_err();
+    let e = SunProfile::from_flags(false, true).unwrap_err();
     assert!(e.to_string().contains("limb_darkening"), "{e}");
 }

@@ -22,8 +22,7 @@ fn estimators_are_unbiased_and_importance_wins_where_it_should() {
         distribution: "mono".into(),
         wavelengths_nm: vec![380.0, 480.0, 580.0, 680.0, 780.0],
         tolerance: 1e-3,
-        sun_disc: true,
-        limb_darkening: false,
+        sun: droplet::table::SunProfile::Uniform,
         polarised: false,
     };
     let t = build(&spec, &source, &|| {}).unwrap();

@@ -37,7 +37,13 @@ fn transport() -> &'static serde_json::Value {
 fn mie_1mm() -> Phase {
     static P: OnceLock<Phase> = OnceLock::new();
     P.get_or_init(|| {
-        let t = droplet::table::mie_water_table(1000.0, &[550.0], 1e-2, true).unwrap();
+        let t = droplet::table::mie_water_table(
+            1000.0,
+            &[550.0],
+            1e-2,
+            droplet::table::SunProfile::Uniform,
+        )
+        .unwrap();
         Phase::Table(Arc::new(PhaseSampler::new(&t.columns[0]).unwrap()))
     })
     .clone()

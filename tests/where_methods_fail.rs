@@ -5,7 +5,9 @@
 
 use droplet::scatter::airy::AiryModel;
 use droplet::scatter::debye::Debye;
-use droplet::scatter::geometric::{Geometric, GeometricInterference, rainbow_angle_rad};
+use droplet::scatter::geometric::{
+    Geometric, GeometricInterference, GeometricTerms, rainbow_angle_rad,
+};
 use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use num_complex::Complex64;
@@ -48,7 +50,7 @@ fn bow() -> f64 {
 #[test]
 fn geometric_optics_holds_away_from_caustics_and_fails_at_them() {
     let d = drop(500.0);
-    let g = Geometric::new(10, true, true).unwrap();
+    let g = Geometric::new(10, GeometricTerms::ALL).unwrap();
     for (lo, hi) in [(20.0, 30.0), (60.0, 70.0), (100.0, 110.0), (150.0, 160.0)] {
         let (u, _, _) = ratio(&g, &d, lo, hi);
         assert!((u - 1.0).abs() < 0.10, "[{lo}, {hi}]: geometric/Mie = {u}");
@@ -68,7 +70,7 @@ fn geometric_optics_holds_away_from_caustics_and_fails_at_them() {
 /// and transmitted light overlap, is 12 % off (measured 1.122 perp+par).
 #[test]
 fn geometric_forward_lobe_fails_for_small_drops() {
-    let g = Geometric::new(10, true, true).unwrap();
+    let g = Geometric::new(10, GeometricTerms::ALL).unwrap();
     for (lo, hi) in [(0.0, 0.02), (0.1, 0.3), (0.3, 1.0), (1.0, 3.0), (3.0, 10.0)] {
         let (u, _, _) = ratio(&g, &drop(500.0), lo, hi);
         assert!((u - 1.0).abs() < 0.06, "a = 500 µm [{lo}, {hi}]: {u}");
@@ -170,8 +172,8 @@ fn every_model_is_finite_everywhere() {
         Box::new(Debye::new(2).unwrap()),
         Box::new(Debye::new(3).unwrap()),
         Box::new(AiryModel::new(10).unwrap()),
-        Box::new(Geometric::new(10, true, true).unwrap()),
-        Box::new(GeometricInterference::new(10, true, true).unwrap()),
+        Box::new(Geometric::new(10, GeometricTerms::ALL).unwrap()),
+        Box::new(GeometricInterference::new(10, GeometricTerms::ALL).unwrap()),
         Box::new(RayMc::new(20_000, 180, 3, Polarisation::Unpolarised).unwrap()),
     ];
     for a in [5.0, 500.0, 2500.0] {

@@ -4,6 +4,7 @@ use droplet::Error;
 use droplet::error::Range;
 use num_complex::Complex64;
 
+use droplet::scatter::model::ModelSpec;
 use droplet::volume::path::{LIGHT_BIAS, PathTracer, Weighting};
 
 /// An error shown to the user: a one-line message, and the exit code.
@@ -360,11 +361,20 @@ mod tests {
     }
 }
 
-/// `--estimator`: true for `paper` (the original paper's options), false for `unbiased`.
-pub fn paper_estimator(s: &str) -> Result<bool, CliError> {
+/// `--estimator` of `droplet slab` and `droplet render`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Estimator {
+    /// droplet's unbiased estimators.
+    Unbiased,
+    /// The original paper's options ([`PaperArgs`]).
+    Paper,
+}
+
+/// Parses `--estimator`: `unbiased` or `paper`.
+pub fn estimator(s: &str) -> Result<Estimator, CliError> {
     match s {
-        "unbiased" => Ok(false),
-        "paper" => Ok(true),
+        "unbiased" => Ok(Estimator::Unbiased),
+        "paper" => Ok(Estimator::Paper),
         o => Err(CliError::flag(
             "--estimator",
             format!("unknown '{o}'; valid: unbiased, paper"),
@@ -417,4 +427,169 @@ impl PaperArgs {
         let bias = number_in("--light-bias", &self.light_bias, LIGHT_BIAS)?;
         PathTracer::paper(k, weighting, bias).map_err(|e| CliError::flag("--estimator", e))
     }
+}
+
+/// The model flags shared by `droplet phase` and `droplet table`: `--model` and the settings
+/// of the models that have any.
+#[derive(clap::Args, Debug)]
+pub struct ModelArgs {
+    /// The model: mie, debye:P (the Debye term of order P alone), airy, geometric,
+    /// geometric-interference, ray-mc.
+    #[arg(long, default_value = "mie", value_name = "MODEL")]
+    pub model: String,
+    /// Highest geometric order P summed by geometric, geometric-interference and airy.
+    #[arg(
+        long,
+        default_value = "10",
+        allow_hyphen_values = true,
+        value_name = "P"
+    )]
+    pub orders: String,
+    /// Rays for ray-mc (per polarisation).
+    #[arg(
+        long,
+        default_value = "1000000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub rays: String,
+    /// Equal buckets in cos θ for ray-mc (default 1800 for phase, 3600 for table).
+    #[arg(long, allow_hyphen_values = true, value_name = "B")]
+    pub buckets: Option<String>,
+    /// Seed of ray-mc's random streams (results are identical for any thread count).
+    #[arg(
+        long,
+        default_value = "1",
+        allow_hyphen_values = true,
+        value_name = "S"
+    )]
+    pub seed: String,
+}
+
+/// The model names `--model` accepts.
+pub const MODELS: &str = "mie, debye:P, airy, geometric, geometric-interference, ray-mc";
+
+impl ModelArgs {
+    /// The model the flags name, its settings checked (ray-mc with `default_buckets` unless
+    /// --buckets gives them).
+    pub fn spec(&self, default_buckets: usize) -> Result<ModelSpec, CliError> {
+        let orders = || -> Result<u32, CliError> {
+            Ok(whole("--orders", &self.orders, Range::closed(0.0, 1000.0))? as u32)
+        };
+        let spec = match self.model.trim() {
+            "mie" => ModelSpec::Mie,
+            "airy" => ModelSpec::Airy {
+                max_order: orders()?,
+            },
+            "geometric" => ModelSpec::Geometric {
+                max_order: orders()?,
+            },
+            "geometric-interference" => ModelSpec::GeometricInterference {
+                max_order: orders()?,
+            },
+            "ray-mc" => ModelSpec::RayMc {
+                rays: whole("--rays", &self.rays, Range::closed(1.0, 1e12))?,
+                buckets: match &self.buckets {
+                    Some(b) => whole("--buckets", b, Range::closed(1.0, 1e7))? as usize,
+                    None => default_buckets,
+                },
+                seed: whole(
+                    "--seed",
+                    &self.seed,
+                    Range::closed(0.0, 9.007_199_254_740_992e15),
+                )?,
+            },
+            other => match other.strip_prefix("debye:") {
+                Some(p) => ModelSpec::Debye {
+                    order: whole("--model", p, Range::closed(0.0, 1000.0))? as u32,
+                },
+                None => {
+                    return Err(CliError::flag(
+                        "--model",
+                        format!("unknown model '{other}'; valid: {MODELS}"),
+                    ));
+                }
+            },
+        };
+        // Check the settings once, naming the flag that set a bad one.
+        spec.build().map_err(|e| {
+            CliError::from_library(
+                e,
+                &[
+                    ("p", "--model"),
+                    ("max_order", "--orders"),
+                    ("rays", "--rays"),
+                    ("buckets", "--buckets"),
+                ],
+            )
+        })?;
+        Ok(spec)
+    }
+}
+
+/// `--water-model`: the formula for water's real index n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum WaterModelArg {
+    /// IAPWS R9-97 with Kell's (1975) density at 0.101325 MPa: 0–100 °C, 200–1100 nm.
+    Iapws,
+    /// Daimon & Masumura (2007) Sellmeier fits: only 19, 20, 21.5 or 24 °C.
+    Daimon,
+}
+
+impl WaterModelArg {
+    /// The library's model.
+    pub fn model(self) -> droplet::water::IndexModel {
+        match self {
+            Self::Iapws => droplet::water::IndexModel::Iapws,
+            Self::Daimon => droplet::water::IndexModel::Daimon,
+        }
+    }
+}
+
+/// Where the refractive index comes from: water (model and temperature) or `--index`.
+#[derive(clap::Args, Debug)]
+pub struct IndexArgs {
+    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
+    #[arg(
+        long,
+        default_value = "20",
+        allow_hyphen_values = true,
+        value_name = "T"
+    )]
+    pub temperature_c: String,
+    /// Formula for water's real index n.
+    #[arg(long, value_enum, default_value = "iapws", value_name = "MODEL")]
+    pub water_model: WaterModelArg,
+    /// One index n+ki at every wavelength instead of water's.
+    #[arg(long, allow_hyphen_values = true, value_name = "N+Ki")]
+    pub index: Option<String>,
+}
+
+impl IndexArgs {
+    /// The index the flags name (water's settings are checked when it is made).
+    pub fn spec(&self) -> Result<droplet::table::IndexSpec, CliError> {
+        Ok(match &self.index {
+            Some(s) => {
+                let m = index("--index", s)?;
+                droplet::table::IndexSpec::Fixed { n: m.re, k: m.im }
+            }
+            None => droplet::table::IndexSpec::Water {
+                model: self.water_model.model(),
+                temperature_c: number_in(
+                    "--temperature-c",
+                    &self.temperature_c,
+                    Range::closed(-273.15, 1e4),
+                )?,
+            },
+        })
+    }
+}
+
+/// Reads a table file (`.json` or `.csv`, as `droplet table` writes them) for `flag`: the one
+/// reader of `render --table`, `slab --phase table:`, `chi2 --table` and `variance --table`.
+pub fn read_table(
+    flag: &str,
+    path: &std::path::Path,
+) -> Result<droplet::table::DropletTable, CliError> {
+    droplet::table::io::read(path).map_err(|e| CliError::flag(flag, e))
 }

@@ -8,7 +8,7 @@ use droplet::sampling::chi2::{Chi2Config, WeightCheck};
 use droplet::sampling::phase_sampler::PhaseSampler;
 use glam::DVec3;
 
-use super::args::{CliError, whole};
+use super::args::{CliError, read_table, whole};
 
 /// The flags of `droplet chi2` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -64,7 +64,7 @@ pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
         &a.seed,
         Range::closed(0.0, 9.007_199_254_740_992e15),
     )?;
-    let table = droplet::table::io::read(&a.table).map_err(|e| CliError::flag("--table", e))?;
+    let table = read_table("--table", &a.table)?;
     let samplers = PhaseSampler::for_table(&table).map_err(|e| CliError::flag("--table", e))?;
     // An oblique incident direction, so the frame is exercised away from the poles.
     let wi = DVec3::new(0.3, -0.5, 0.8).normalize();

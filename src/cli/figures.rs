@@ -113,7 +113,7 @@ fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
 /// histogram in cos θ with the analytic curve over it (the paper's Figure 3).
 fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     use droplet::scatter::airy::AiryModel;
-    use droplet::scatter::geometric::{Geometric, GeometricInterference};
+    use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
     use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
     use droplet::scatter::ray_mc::{Polarisation, RayMc};
 
@@ -125,13 +125,13 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     let models: Vec<Styled> = vec![
         (Box::new(MieModel), PALETTE[0], 1),
         (
-            Box::new(GeometricInterference::new(10, true, true).map_err(lib)?),
+            Box::new(GeometricInterference::new(10, GeometricTerms::ALL).map_err(lib)?),
             PALETTE[2],
             1,
         ),
         (Box::new(AiryModel::new(10).map_err(lib)?), PALETTE[3], 1),
         (
-            Box::new(Geometric::new(10, true, true).map_err(lib)?),
+            Box::new(Geometric::new(10, GeometricTerms::ALL).map_err(lib)?),
             PALETTE[1],
             2,
         ),
@@ -206,7 +206,7 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         written.push(path);
     }
     // Figure 3 analogue: intensity against cos θ, histogram and analytic bucket means.
-    let geometric = Geometric::new(50, true, false).map_err(lib)?;
+    let geometric = Geometric::new(50, GeometricTerms::ABSORPTION_ONLY).map_err(lib)?;
     let edges_rad: Vec<f64> = hist
         .bucket_edges_cos
         .iter()
@@ -445,7 +445,9 @@ fn radii_figure(dir: &Path, water: &Water) -> Result<PathBuf, CliError> {
 /// the standard-error lines √(var/N) dashed.
 fn variance_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     use droplet::sampling::variance::running_errors;
-    let t = droplet::table::mie_water_table(500.0, &[550.0], 1e-3, true).map_err(lib)?;
+    let t =
+        droplet::table::mie_water_table(500.0, &[550.0], 1e-3, droplet::table::SunProfile::Uniform)
+            .map_err(lib)?;
     let curves = running_errors(&t, 1_000_000, 3).map_err(lib)?;
     let mut series = Vec::new();
     for (i, (function, sampler, curve)) in curves.iter().enumerate() {

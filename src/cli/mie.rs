@@ -27,9 +27,11 @@ pub struct MieArgs {
         requires = "wavelength_nm"
     )]
     radius_um: Option<String>,
-    /// Vacuum wavelength in nm (200–1100 for water's index).
+    /// Vacuum wavelength in nm (200–1100 for water's index); one value, spelled as the other
+    /// commands' lists (the old --wavelength-nm still works).
     #[arg(
-        long,
+        long = "wavelengths-nm",
+        visible_alias = "wavelength-nm",
         allow_hyphen_values = true,
         value_name = "L",
         requires = "radius_um"
@@ -56,7 +58,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("x", "--size-parameter"),
     ("m_re", "--index"),
     ("m_im", "--index"),
-    ("wavelength_nm", "--wavelength-nm"),
+    ("wavelength_nm", "--wavelengths-nm"),
     ("temperature_c", "--temperature-c"),
 ];
 
@@ -93,7 +95,7 @@ fn sphere(a: &MieArgs) -> Result<(f64, Complex64), CliError> {
         }
         (None, Some(rs), Some(ls)) => {
             let r = number_in("--radius-um", rs, Range::open_closed(0.0, 1e6))?;
-            let l = number_in("--wavelength-nm", ls, Range::open_closed(0.0, 1e6))?;
+            let l = number_in("--wavelengths-nm", ls, Range::open_closed(0.0, 1e6))?;
             let m = match given {
                 Some(m) => m,
                 None => {
@@ -121,7 +123,7 @@ fn sphere(a: &MieArgs) -> Result<(f64, Complex64), CliError> {
         }
         _ => Err(CliError::flag(
             "--size-parameter",
-            "give either --size-parameter with --index, or --radius-um with --wavelength-nm",
+            "give either --size-parameter with --index, or --radius-um with --wavelengths-nm",
         )),
     }
 }

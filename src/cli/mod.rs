@@ -50,7 +50,7 @@ enum Command {
     ///
     /// Give either the size parameter and the index (--size-parameter 1000 --index
     /// 1.333+0i), or a drop radius and a vacuum wavelength, with water's index from IAPWS at
-    /// --temperature-c (--radius-um 500 --wavelength-nm 550; --index overrides it).
+    /// --temperature-c (--radius-um 500 --wavelengths-nm 550; --index overrides it).
     ///
     /// Output: Q_ext, Q_sca, Q_abs, Q_back (per geometric cross-section πa²), the asymmetry
     /// parameter g, the number of terms N = ⌊x + 4.05 x^(1/3) + 2⌋, and at each angle S1
@@ -58,7 +58,7 @@ enum Command {
     /// k >= 0 absorbing; unnormalised, Q_ext = 4 Re S(0)/x²) and the phase function p in
     /// 1/sr (∫ p dΩ = 1). Angles are scattering angles in degrees, 0 = forward.
     ///
-    /// Example: droplet mie --radius-um 500 --wavelength-nm 550 --angles-deg 130:145:0.5
+    /// Example: droplet mie --radius-um 500 --wavelengths-nm 550 --angles-deg 130:145:0.5
     Mie(mie::MieArgs),
     /// One droplet model's intensities per polarisation and phase function, per wavelength.
     ///

@@ -2,28 +2,20 @@
 
 use clap::Args;
 use droplet::error::Range;
-use droplet::scatter::airy::AiryModel;
-use droplet::scatter::debye::Debye;
-use droplet::scatter::geometric::{Geometric, GeometricInterference};
 use droplet::scatter::mie;
-use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+use droplet::scatter::model::{Drop, ModelSpec, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::args::{CliError, index, list, number_in, table, whole};
-
-/// The model names `--model` accepts.
-pub const MODELS: &str = "mie, debye:P, airy, geometric, geometric-interference, ray-mc";
+use super::args::{CliError, ModelArgs, index, list, number_in, table};
 
 /// The flags of `droplet phase` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct PhaseArgs {
-    /// The model: mie, debye:P (the Debye term of order P alone), airy, geometric,
-    /// geometric-interference, ray-mc.
-    #[arg(long, default_value = "mie", value_name = "MODEL")]
-    model: String,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Drop radius in µm.
     #[arg(long, allow_hyphen_values = true, value_name = "R")]
     radius_um: String,
@@ -45,38 +37,6 @@ pub struct PhaseArgs {
     /// Water temperature in °C, for water's index (IAPWS, 0–100).
     #[arg(long, allow_hyphen_values = true, value_name = "T")]
     temperature_c: Option<String>,
-    /// Highest geometric order P summed by geometric, geometric-interference and airy.
-    #[arg(
-        long,
-        default_value = "10",
-        allow_hyphen_values = true,
-        value_name = "P"
-    )]
-    orders: String,
-    /// Rays for ray-mc (per polarisation).
-    #[arg(
-        long,
-        default_value = "1000000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    rays: String,
-    /// Equal buckets in cos θ for ray-mc.
-    #[arg(
-        long,
-        default_value = "1800",
-        allow_hyphen_values = true,
-        value_name = "B"
-    )]
-    buckets: String,
-    /// Seed of ray-mc's random streams (results are identical for any thread count).
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    seed: String,
     /// Print one JSON object instead of tables.
     #[arg(long)]
     json: bool,
@@ -124,41 +84,15 @@ enum Model {
 }
 
 fn model(a: &PhaseArgs) -> Result<Model, CliError> {
-    let orders = whole("--orders", &a.orders, Range::closed(0.0, 1000.0))? as u32;
-    let name = a.model.trim();
-    let m: Box<dyn ScatteringModel> = match name {
-        "mie" => Box::new(MieModel),
-        "airy" => Box::new(AiryModel::new(orders).map_err(lib)?),
-        "geometric" => Box::new(Geometric::new(orders, true, true).map_err(lib)?),
-        "geometric-interference" => {
-            Box::new(GeometricInterference::new(orders, true, true).map_err(lib)?)
-        }
-        "ray-mc" => {
-            let rays = whole("--rays", &a.rays, Range::closed(1.0, 1e12))?;
-            let buckets = whole("--buckets", &a.buckets, Range::closed(1.0, 1e7))? as usize;
-            let seed = whole(
-                "--seed",
-                &a.seed,
-                Range::closed(0.0, 9.007_199_254_740_992e15),
-            )?;
-            return Ok(Model::RayMc(
-                RayMc::new(rays, buckets, seed, Polarisation::Perp).map_err(lib)?,
-            ));
-        }
-        other => match other.strip_prefix("debye:") {
-            Some(p) => {
-                let p = whole("--model", p, Range::closed(0.0, 1000.0))? as u32;
-                Box::new(Debye::new(p).map_err(lib)?)
-            }
-            None => {
-                return Err(CliError::flag(
-                    "--model",
-                    format!("unknown model '{other}'; valid: {MODELS}"),
-                ));
-            }
-        },
-    };
-    Ok(Model::Analytic(m))
+    let spec = a.model.spec(1800)?;
+    Ok(match spec {
+        ModelSpec::RayMc {
+            rays,
+            buckets,
+            seed,
+        } => Model::RayMc(RayMc::new(rays, buckets, seed, Polarisation::Perp).map_err(lib)?),
+        _ => Model::Analytic(spec.build().map_err(lib)?),
+    })
 }
 
 fn row(model: &Model, drop: &Drop, angles: &[f64]) -> Result<Row, CliError> {

@@ -26,9 +26,10 @@ pub struct RadiiArgs {
     /// marshall-palmer:RATE (as for `droplet table`).
     #[arg(long, default_value = "lognormal:0.1", value_name = "DIST")]
     distribution: String,
-    /// Vacuum wavelength in nm.
+    /// Vacuum wavelength in nm (one; the old --wavelength-nm still works).
     #[arg(
-        long,
+        long = "wavelengths-nm",
+        visible_alias = "wavelength-nm",
         default_value = "550",
         allow_hyphen_values = true,
         value_name = "NM"
@@ -73,7 +74,7 @@ struct Output {
 pub fn run(a: &RadiiArgs) -> Result<String, CliError> {
     let radius_um = number_in("--radius-um", &a.radius_um, Range::open_closed(0.0, 1e5))?;
     let wavelength_nm = number_in(
-        "--wavelength-nm",
+        "--wavelengths-nm",
         &a.wavelength_nm,
         Range::closed(200.0, 1100.0),
     )?;
@@ -103,7 +104,7 @@ pub fn run(a: &RadiiArgs) -> Result<String, CliError> {
                 ("size_distribution", "--distribution"),
                 ("counts", "--counts"),
                 ("radii", "--counts"),
-                ("wavelength_nm", "--wavelength-nm"),
+                ("wavelength_nm", "--wavelengths-nm"),
             ],
         )
     };

@@ -9,13 +9,13 @@ use droplet::render::renderer::{Integrator, RenderSettings, SPP, channel_exposur
 use droplet::render::scene::{CloudScene, FogbowScene, RainbowScene, RenderScene, Spectrum};
 use droplet::sampling::spectral::VISIBLE_NM;
 use droplet::spectrum::srgb::GamutMapping;
-use droplet::table::TOLERANCE;
+use droplet::table::{DropletTable, TOLERANCE};
 use droplet::volume::grid::DensityGrid;
 use droplet::volume::path::PathTracer;
 use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, list, number_in, output_dir_exists, whole};
+use super::args::{CliError, PaperArgs, list, number_in, output_dir_exists, read_table, whole};
 
 /// The flags of `droplet render` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -82,6 +82,11 @@ pub struct RenderArgs {
     /// pixels' largest linear sRGB channel maps to 1, so coloured pixels are not bleached.
     #[arg(long, allow_hyphen_values = true, value_name = "E")]
     exposure: Option<String>,
+    /// Render with this table's optics (any file `droplet table` writes, .json or .csv)
+    /// instead of building the scene's drops' table; the scene keeps its geometry and number
+    /// density.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["wavelengths_nm", "tolerance"])]
+    table: Option<PathBuf>,
     /// Table wavelengths in nm, a list or start:stop:step within 380–780.
     #[arg(long, default_value = "380:780:20", value_name = "LIST")]
     wavelengths_nm: String,
@@ -160,6 +165,7 @@ struct Plan {
     out: PathBuf,
     pfm: Option<PathBuf>,
     grid: Option<DensityGrid>,
+    table: Option<DropletTable>,
 }
 
 fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
@@ -170,7 +176,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
             format!("unknown '{scene}'; valid: {SCENES}"),
         ));
     }
-    let paper = super::args::paper_estimator(&a.estimator)?;
+    let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
     let path = match a.integrator.as_str() {
         "single" => None,
         "path" if paper => Some(a.paper.tracer()?),
@@ -245,7 +251,13 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         Some(path) => Some(DensityGrid::load_vol(path).map_err(|e| CliError::flag("--grid", e))?),
         None => None,
     };
+    let table = a
+        .table
+        .as_deref()
+        .map(|p| read_table("--table", p))
+        .transpose()?;
     Ok(Plan {
+        table,
         scene: scene.into(),
         paper,
         path,
@@ -282,7 +294,10 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 ..RainbowScene::default()
             };
             s.drops.forward_peak_deg = peak(s.drops.forward_peak_deg);
-            s.build(&done)
+            match &p.table {
+                Some(t) => s.with_table(t),
+                None => s.build(&done),
+            }
         }
         "fogbow" => {
             let mut s = FogbowScene {
@@ -290,7 +305,10 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 ..FogbowScene::default()
             };
             s.drops.forward_peak_deg = peak(s.drops.forward_peak_deg);
-            s.build(&done)
+            match &p.table {
+                Some(t) => s.with_table(t),
+                None => s.build(&done),
+            }
         }
         _ => {
             let mut s = CloudScene {
@@ -299,10 +317,16 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 ..CloudScene::default()
             };
             s.drops.forward_peak_deg = peak(s.drops.forward_peak_deg);
-            s.build(&done)
+            match &p.table {
+                Some(t) => s.with_table(t),
+                None => s.build(&done),
+            }
         }
     }
-    .map_err(|e| CliError::from_library(e, &[]))?;
+    .map_err(|e| match p.table {
+        Some(_) => CliError::flag("--table", e),
+        None => CliError::from_library(e, &[]),
+    })?;
     bar.finish_and_clear();
     if p.paper && p.path.is_some() {
         eprintln!(

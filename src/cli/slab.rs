@@ -13,7 +13,7 @@ use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, MU, SlabIntegrator, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, fmt_num, number_in, whole};
+use super::args::{CliError, PaperArgs, number_in, read_table, whole};
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -130,18 +130,10 @@ fn parse_phase(s: &str) -> Result<Phase, CliError> {
             CliError::flag("--phase", "table:FILE@NM needs the wavelength after @")
         })?;
         let nm = number_in("--phase", nm, Range::closed(1.0, 1e5))?;
-        let table =
-            droplet::table::io::read(Path::new(file)).map_err(|e| CliError::flag("--phase", e))?;
-        let column = table.column(nm).ok_or_else(|| {
-            let have: Vec<String> = table.wavelengths_nm().iter().map(|v| fmt_num(*v)).collect();
-            CliError::flag(
-                "--phase",
-                format!(
-                    "{file} has no column at {nm} nm; it has {}",
-                    have.join(", ")
-                ),
-            )
-        })?;
+        let table = read_table("--phase", Path::new(file))?;
+        let column = table
+            .column_at(nm)
+            .map_err(|e| CliError::flag("--phase", format!("{file}: {e}")))?;
         let sampler = PhaseSampler::new(column).map_err(|e| CliError::flag("--phase", e))?;
         return Ok(Phase::Table(Arc::new(sampler)));
     }
@@ -186,7 +178,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             ));
         }
     };
-    let paper = super::args::paper_estimator(&a.estimator)?;
+    let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
     let integrator = match a.integrator.as_str() {
         "single" => SlabIntegrator::Single(match &a.march_step {
             Some(s) => SingleScatter::Marching {

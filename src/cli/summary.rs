@@ -189,8 +189,13 @@ pub fn run() -> Result<String, CliError> {
     let t0 = Instant::now();
     let n = if quick { 20_000 } else { 200_000 };
     let slab = |albedo: f64, tau: f64, phase: Phase, mu0: f64| SlabSpec {
+        albedo,
+        optical_depth: tau,
+        phase,
+        mu0,
+        view_mu: 0.5,
         samples: n,
-        ..SlabSpec::new(albedo, tau, phase, mu0, 0.5)
+        ..SlabSpec::default()
     };
     let mut lines = Vec::new();
     let mut transport_pass = true;

@@ -5,16 +5,11 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use droplet::error::Range;
-use droplet::scatter::airy::AiryModel;
 use droplet::scatter::distribution::{RadiusRule, SizeDistribution};
-use droplet::scatter::geometric::Geometric;
-use droplet::scatter::model::{MieModel, ScatteringModel};
-use droplet::scatter::ray_mc::{Polarisation, RayMc};
-use droplet::table::{self, ColumnSource, DistributionSource, IndexSource, MonoSource, TableSpec};
-use droplet::water::{IndexModel, Water};
+use droplet::table::{self, SunProfile, TableRecipe};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, index, list, number_in, output_dir_exists, whole};
+use super::args::{CliError, IndexArgs, ModelArgs, list, number_in, output_dir_exists, whole};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
@@ -26,12 +21,31 @@ pub enum Format {
     Mitsuba,
 }
 
+/// `--sun`: the sun the phase functions are seen under.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SunArg {
+    /// A point: no average.
+    Point,
+    /// The sun's uniformly bright disc (radius 0.2665°); the same as --sun-disc.
+    Disc,
+    /// The disc limb-darkened by the Eddington law; the same as --sun-disc --limb-darkening.
+    LimbDarkenedDisc,
+}
+
+/// `--radius-rule`: where a distribution's radii sit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RuleArg {
+    /// Composite Gauss–Legendre radii (exact for intensities smooth in r).
+    Gauss,
+    /// The middles of equal shares of the cross-section N a² (Mie's default).
+    EqualArea,
+}
+
 /// The flags of `droplet table` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct TableArgs {
-    /// The model: mie, airy, geometric or ray-mc.
-    #[arg(long, default_value = "mie", value_name = "MODEL")]
-    model: String,
+    #[command(flatten)]
+    model: ModelArgs,
     /// Drop radius in µm (the mean for normal, the median for lognormal).
     #[arg(long, allow_hyphen_values = true, value_name = "R")]
     radius_um: String,
@@ -52,10 +66,17 @@ pub struct TableArgs {
         value_name = "N"
     )]
     radii: String,
+    /// Where the radii sit (default: equal-area for mie, gauss for the others).
+    #[arg(long, value_enum, value_name = "RULE")]
+    radius_rule: Option<RuleArg>,
     /// Mie only: place the radii for the phase function by composite Gauss–Legendre (exact
-    /// for intensities smooth in r, e.g. drops of a few µm) instead of equal shares.
-    #[arg(long)]
+    /// for intensities smooth in r, e.g. drops of a few µm) instead of equal shares; the
+    /// same as --radius-rule gauss.
+    #[arg(long, conflicts_with = "radius_rule")]
     gauss_radii: bool,
+    /// The sun: a point, its disc, or its limb-darkened disc (default point).
+    #[arg(long, value_enum, value_name = "SUN", conflicts_with_all = ["sun_disc", "limb_darkening"])]
+    sun: Option<SunArg>,
     /// Average every phase function over the sun's disc (radius 0.2665°).
     #[arg(long)]
     sun_disc: bool,
@@ -83,25 +104,8 @@ pub struct TableArgs {
         value_name = "TOL"
     )]
     tolerance: String,
-    /// Water temperature in °C (IAPWS, 0–100).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    temperature_c: String,
-    /// One index n+ki at every wavelength instead of water's.
-    #[arg(long, allow_hyphen_values = true, value_name = "N+Ki")]
-    index: Option<String>,
-    /// Rays per polarisation for ray-mc.
-    #[arg(
-        long,
-        default_value = "1000000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    rays: String,
+    #[command(flatten)]
+    medium: IndexArgs,
     /// Values per wavelength for --format mitsuba.
     #[arg(
         long,
@@ -133,66 +137,73 @@ fn lib(e: droplet::Error) -> CliError {
     CliError::from_library(e, FLAGS)
 }
 
-pub fn run(a: &TableArgs) -> Result<String, CliError> {
-    let radius = number_in(
+/// The recipe the flags describe, every value checked.
+fn recipe(a: &TableArgs) -> Result<TableRecipe, CliError> {
+    let model = a.model.spec(3600)?;
+    let radius_um = number_in(
         "--radius-um",
         &a.radius_um,
         droplet::scatter::model::RADIUS_UM,
     )?;
-    let wavelengths = list(
+    let wavelengths_nm = list(
         "--wavelengths-nm",
         &a.wavelengths_nm,
         Range::open_closed(0.0, 1e7),
     )?;
     let tolerance = number_in("--tolerance", &a.tolerance, table::TOLERANCE)?;
-    if a.limb_darkening && !a.sun_disc {
-        return Err(CliError::flag(
-            "--limb-darkening",
-            "darkens the sun's disc, so it needs --sun-disc",
-        ));
-    }
-    let index_source = match &a.index {
-        Some(s) => IndexSource::Fixed(index("--index", s)?),
-        None => {
-            let t = number_in(
-                "--temperature-c",
-                &a.temperature_c,
-                Range::closed(-273.15, 1e4),
-            )?;
-            IndexSource::Water(Water::new(IndexModel::Iapws, t).map_err(lib)?)
-        }
+    let sun = match a.sun {
+        Some(SunArg::Point) => SunProfile::Point,
+        Some(SunArg::Disc) => SunProfile::Uniform,
+        Some(SunArg::LimbDarkenedDisc) => SunProfile::Eddington,
+        None => SunProfile::from_flags(a.sun_disc, a.limb_darkening).map_err(|_| {
+            CliError::flag(
+                "--limb-darkening",
+                "darkens the sun's disc, so it needs --sun-disc",
+            )
+        })?,
     };
-    for &w in &wavelengths {
-        let x = droplet::size_parameter(radius, w);
+    let index = a.medium.spec()?;
+    let source = index.source().map_err(lib)?;
+    for &w in &wavelengths_nm {
+        let x = droplet::size_parameter(radius_um, w);
         if !droplet::scatter::mie::SIZE_PARAMETER.contains(x) {
             return Err(CliError::flag(
                 "--radius-um",
                 format!(
-                    "radius {radius} µm at {w} nm gives x = {x:e}, outside {}",
+                    "radius {radius_um} µm at {w} nm gives x = {x:e}, outside {}",
                     droplet::scatter::mie::SIZE_PARAMETER
                 ),
             ));
         }
-        index_source.index(w).map_err(lib)?;
+        source.index(w).map_err(lib)?;
     }
-    let model: Box<dyn ScatteringModel> = match a.model.trim() {
-        "mie" => Box::new(MieModel),
-        "airy" => Box::new(AiryModel::new(10).map_err(lib)?),
-        "geometric" => Box::new(Geometric::new(10, true, true).map_err(lib)?),
-        "ray-mc" => {
-            let rays = whole("--rays", &a.rays, Range::closed(1.0, 1e12))?;
-            Box::new(RayMc::new(rays, 3600, 1, Polarisation::Unpolarised).map_err(lib)?)
-        }
-        other => {
-            return Err(CliError::flag(
-                "--model",
-                format!("unknown model '{other}'; valid: mie, airy, geometric, ray-mc"),
-            ));
-        }
-    };
-    let dist = SizeDistribution::parse(&a.distribution, radius)
+    let distribution = SizeDistribution::parse(&a.distribution, radius_um)
         .map_err(|e| CliError::flag("--distribution", e))?;
     let radii = whole("--radii", &a.radii, Range::closed(1.0, 1e5))? as usize;
+    // Equal-area radii for Mie's ripple; the other models are smooth in r, where the Gauss
+    // rule is exact to rounding (and ray-mc would pay a Monte Carlo run per extra radius).
+    let rule = match (a.radius_rule, a.gauss_radii) {
+        (Some(RuleArg::Gauss), _) | (None, true) => RadiusRule::Gauss,
+        (Some(RuleArg::EqualArea), _) => RadiusRule::EqualArea,
+        (None, false) if model.smooth_in_radius() => RadiusRule::Gauss,
+        (None, false) => RadiusRule::EqualArea,
+    };
+    Ok(TableRecipe {
+        model,
+        radius_um,
+        distribution,
+        radii,
+        rule,
+        index,
+        sun,
+        wavelengths_nm,
+        tolerance,
+        polarised: a.polarised,
+    })
+}
+
+pub fn run(a: &TableArgs) -> Result<String, CliError> {
+    let recipe = recipe(a)?;
     // Fail before the work, not after it, when the output cannot be written.
     output_dir_exists("--out", &a.out)?;
     let n_mitsuba = whole(
@@ -200,36 +211,7 @@ pub fn run(a: &TableArgs) -> Result<String, CliError> {
         &a.mitsuba_values,
         Range::closed(2.0, 1048576.0),
     )? as usize;
-    let model_name = model.name();
-    // Equal-area radii for Mie's ripple; the other models are smooth in r, where the Gauss
-    // rule is exact to rounding (and ray-mc would pay a Monte Carlo run per extra radius).
-    let rule = if a.gauss_radii || model_name != "mie" {
-        RadiusRule::Gauss
-    } else {
-        RadiusRule::EqualArea
-    };
-    let source: Box<dyn ColumnSource> = match dist {
-        SizeDistribution::Mono { .. } => Box::new(MonoSource {
-            model,
-            radius_um: radius,
-            index: index_source,
-        }),
-        _ => Box::new(DistributionSource {
-            rule,
-            ..DistributionSource::new(model, dist, index_source, radii)
-        }),
-    };
-    let spec = TableSpec {
-        model: model_name,
-        radius_um: radius,
-        distribution: dist.name(),
-        wavelengths_nm: wavelengths.clone(),
-        tolerance,
-        sun_disc: a.sun_disc,
-        limb_darkening: a.limb_darkening,
-        polarised: a.polarised,
-    };
-    let bar = ProgressBar::new(wavelengths.len() as u64);
+    let bar = ProgressBar::new(recipe.wavelengths_nm.len() as u64);
     bar.set_style(
         ProgressStyle::with_template(
             "{prefix} [{bar:40}] {pos}/{len} wavelengths, {elapsed} (eta {eta})",
@@ -239,7 +221,7 @@ pub fn run(a: &TableArgs) -> Result<String, CliError> {
     );
     bar.set_prefix("table");
     let t0 = Instant::now();
-    let built = table::build(&spec, source.as_ref(), &|| bar.inc(1));
+    let built = recipe.build(&|| bar.inc(1));
     bar.finish_and_clear();
     let t = built.map_err(lib)?;
     let elapsed = t0.elapsed().as_secs_f64();
@@ -277,7 +259,7 @@ pub fn run(a: &TableArgs) -> Result<String, CliError> {
         points.iter().max().unwrap_or(&0),
         points.iter().sum::<usize>() as f64 / points.len().max(1) as f64,
         worst,
-        tolerance,
+        recipe.tolerance,
         elapsed
     );
     for p in written {

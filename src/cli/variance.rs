@@ -6,7 +6,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::variance::variance_study;
 
-use super::args::{CliError, fmt_num, table, whole};
+use super::args::{CliError, fmt_num, read_table, table, whole};
 
 /// The flags of `droplet variance` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -50,10 +50,16 @@ pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
     )?;
     let lib = |e: droplet::Error| CliError::flag("--table", e);
     let t = match &a.table {
-        Some(p) => droplet::table::io::read(p).map_err(lib)?,
+        Some(p) => read_table("--table", p)?,
         None => {
             let wavelengths: Vec<f64> = (0..=20).map(|i| 380.0 + 20.0 * i as f64).collect();
-            droplet::table::mie_water_table(500.0, &wavelengths, 1e-3, true).map_err(lib)?
+            droplet::table::mie_water_table(
+                500.0,
+                &wavelengths,
+                1e-3,
+                droplet::table::SunProfile::Uniform,
+            )
+            .map_err(lib)?
         }
     };
     let rows = variance_study(&t, samples, seed).map_err(|e| CliError::flag("--samples", e))?;

@@ -1,18 +1,10 @@
 //! `droplet water`: the refractive index of water per wavelength.
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use droplet::error::Range;
-use droplet::water::{IndexModel, Water};
+use droplet::water::Water;
 
-use super::args::{CliError, fmt_num, list, number_in, table};
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ModelArg {
-    /// IAPWS R9-97 with Kell's (1975) density at 0.101325 MPa: 0–100 °C, 200–1100 nm.
-    Iapws,
-    /// Daimon & Masumura (2007) Sellmeier fits: only 19, 20, 21.5 or 24 °C.
-    Daimon,
-}
+use super::args::{CliError, WaterModelArg, fmt_num, list, number_in, table};
 
 /// The flags of `droplet water` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -30,7 +22,7 @@ pub struct WaterArgs {
     temperature_c: String,
     /// Formula for the real part n.
     #[arg(long, value_enum, default_value = "iapws")]
-    model: ModelArg,
+    model: WaterModelArg,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -66,11 +58,7 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
         &a.temperature_c,
         Range::closed(-273.15, 1e4),
     )?;
-    let model = match a.model {
-        ModelArg::Iapws => IndexModel::Iapws,
-        ModelArg::Daimon => IndexModel::Daimon,
-    };
-    let water = Water::new(model, t).map_err(|e| CliError::from_library(e, FLAGS))?;
+    let water = Water::new(a.model.model(), t).map_err(|e| CliError::from_library(e, FLAGS))?;
     let rows = wl
         .iter()
         .map(|&w| {
@@ -85,7 +73,7 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
         })
         .collect::<Result<Vec<_>, CliError>>()?;
     let out = Output {
-        model: model.name(),
+        model: a.model.model().name(),
         temperature_c: t,
         rows,
     };

@@ -72,14 +72,12 @@ use glam::DVec3;
 use super::camera::Camera;
 use crate::error::{Error, Range, Result};
 use crate::scatter::distribution::SizeDistribution;
-use crate::scatter::model::MieModel;
-use crate::table::{DistributionSource, DropletTable, IndexSource, MonoSource, TableSpec, build};
+use crate::table::{DropletTable, SunProfile, TableRecipe};
 use crate::volume::grid::{CloudSpec, DensityGrid};
 use crate::volume::light::{Environment, Lights, PlanarLight, Sun};
 use crate::volume::medium::{Aabb, Density, Homogeneous};
 use crate::volume::optics::Optics;
 use crate::volume::single_scatter::SingleScatter;
-use crate::water::{IndexModel, Water};
 
 /// How [`SpectralOptics::select`] maps a continuous wavelength onto the table's columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -360,45 +358,26 @@ impl Drops {
         SpectralOptics::new(exact.wavelengths_nm().to_vec(), optics, lookup)
     }
 
-    /// The Lorenz–Mie table of water (IAPWS, 20 °C) for these drops, averaged over the sun's
-    /// disc; `done` is called once per finished wavelength.
-    pub fn table(&self, spectrum: &Spectrum, done: &(dyn Fn() + Sync)) -> Result<DropletTable> {
-        let water = Water::new(IndexModel::Iapws, 20.0)?;
-        let mut spec = TableSpec {
-            model: "mie".into(),
-            radius_um: self.radius_um,
-            distribution: "mono".into(),
-            wavelengths_nm: spectrum.wavelengths_nm.clone(),
-            tolerance: spectrum.tolerance,
-            sun_disc: true,
-            limb_darkening: false,
-            polarised: false,
+    /// What the table of these drops is made of: Lorenz–Mie, water (IAPWS, 20 °C), the
+    /// sun's uniform disc, at the spectrum's wavelengths and tolerance.
+    pub fn recipe(&self, spectrum: &Spectrum) -> TableRecipe {
+        let distribution = match self.lognormal_spread {
+            None => SizeDistribution::Mono {
+                radius_um: self.radius_um,
+            },
+            Some(rel_spread) => SizeDistribution::LogNormal {
+                median_radius_um: self.radius_um,
+                rel_spread,
+            },
         };
-        match self.lognormal_spread {
-            None => {
-                let source = MonoSource {
-                    model: Box::new(MieModel),
-                    radius_um: self.radius_um,
-                    index: IndexSource::Water(water),
-                };
-                build(&spec, &source, done)
-            }
-            Some(rel_spread) => {
-                let distribution = SizeDistribution::LogNormal {
-                    median_radius_um: self.radius_um,
-                    rel_spread,
-                };
-                distribution.check()?;
-                spec.distribution = distribution.name();
-                let source = DistributionSource::new(
-                    Box::new(MieModel),
-                    distribution,
-                    IndexSource::Water(water),
-                    self.radii,
-                );
-                build(&spec, &source, done)
-            }
-        }
+        TableRecipe::mie(distribution, self.radii, &spectrum.wavelengths_nm)
+            .with_sun(SunProfile::Uniform)
+            .with_tolerance(spectrum.tolerance)
+    }
+
+    /// The table of [`recipe`](Self::recipe); `done` is called once per finished wavelength.
+    pub fn table(&self, spectrum: &Spectrum, done: &(dyn Fn() + Sync)) -> Result<DropletTable> {
+        self.recipe(spectrum).build(done)
     }
 }
 

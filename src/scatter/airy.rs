@@ -171,7 +171,10 @@ impl AiryModel {
     /// along the chords and Fraunhofer diffraction.
     pub fn new(max_order: u32) -> Result<Self> {
         Ok(Self {
-            geometric: super::geometric::Geometric::new(max_order, true, true)?,
+            geometric: super::geometric::Geometric::new(
+                max_order,
+                super::geometric::GeometricTerms::ALL,
+            )?,
             blend_start: 20.0,
             blend_end: 40.0,
         })

@@ -169,7 +169,8 @@ const FORMS: &str = "mono, normal:SPREAD, lognormal:SPREAD, gamma:MU,LAMBDA_PER_
 /// A distribution of drop radii: the shape of the number density N(r).
 ///
 /// See the [module documentation](self) for the definitions and the quadrature.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
 #[non_exhaustive]
 pub enum SizeDistribution {
     /// Every drop has the same radius.
@@ -821,7 +822,7 @@ impl Partial {
 }
 
 /// How [`size_average_with_rule`] places its radii.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum RadiusRule {
     /// Composite Gauss–Legendre ([`SizeDistribution::quadrature`]) for everything: exact to

@@ -677,10 +677,46 @@ fn check_drop(drop: &Drop) -> Result<f64> {
     RAY_INDEX.check("m_re", drop.m().re)
 }
 
+/// Which terms a geometric model adds to the rays' Fresnel factors, named at the call site
+/// (`GeometricTerms::ALL`, `GeometricTerms::ABSORPTION_ONLY`, ...).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GeometricTerms {
+    /// The absorption along each chord, exp(−4kx cos θₜ) per chord.
+    pub absorption: bool,
+    /// Fraunhofer diffraction on both polarisations.
+    pub diffraction: bool,
+}
+
+impl GeometricTerms {
+    /// Chord absorption and diffraction, what every droplet model uses.
+    pub const ALL: Self = Self {
+        absorption: true,
+        diffraction: true,
+    };
+    /// Chord absorption without diffraction: the rays alone.
+    pub const ABSORPTION_ONLY: Self = Self {
+        absorption: true,
+        diffraction: false,
+    };
+    /// Diffraction without chord absorption.
+    pub const DIFFRACTION_ONLY: Self = Self {
+        absorption: false,
+        diffraction: true,
+    };
+    /// Neither: the Fresnel factors of the rays alone, as for a non-absorbing drop.
+    pub const NONE: Self = Self {
+        absorption: false,
+        diffraction: false,
+    };
+}
+
 impl Geometric {
-    /// A model with orders 0..=`max_order` (≤ [`MAX_ORDER`]), chord absorption on or off,
-    /// and Fraunhofer diffraction on or off.
-    pub fn new(max_order: u32, absorption: bool, diffraction: bool) -> Result<Self> {
+    /// A model with orders 0..=`max_order` (≤ [`MAX_ORDER`]) and the given terms.
+    pub fn new(max_order: u32, terms: GeometricTerms) -> Result<Self> {
+        let GeometricTerms {
+            absorption,
+            diffraction,
+        } = terms;
         if max_order > MAX_ORDER {
             return Err(Error::OutOfRange {
                 name: "max_order",
@@ -1112,10 +1148,10 @@ pub struct GeometricInterference {
 }
 
 impl GeometricInterference {
-    /// Orders 0..=`max_order`, chord absorption and diffraction on or off.
-    pub fn new(max_order: u32, absorption: bool, diffraction: bool) -> Result<Self> {
+    /// Orders 0..=`max_order` and the given terms.
+    pub fn new(max_order: u32, terms: GeometricTerms) -> Result<Self> {
         Ok(Self {
-            geometric: Geometric::new(max_order, absorption, diffraction)?,
+            geometric: Geometric::new(max_order, terms)?,
         })
     }
 

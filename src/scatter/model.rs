@@ -179,6 +179,134 @@ impl ScatteringModel for MieModel {
     }
 }
 
+/// Which model, with its settings: the typed identity a table records and the CLI, the
+/// studies and the planner build from. A plain value (serde, comparable, printable as
+/// `droplet table`/`droplet phase` flags by [`ModelSpec::args`]); [`ModelSpec::build`] makes
+/// the model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum ModelSpec {
+    /// Exact Lorenz–Mie theory ([`MieModel`]).
+    Mie,
+    /// The Debye-series term of one order alone ([`Debye`](crate::scatter::debye::Debye)).
+    Debye {
+        /// The order p (0 diffraction and reflection, 1 transmission, 2 primary bow, ...).
+        order: u32,
+    },
+    /// Airy's rainbow theory joined to geometric optics and diffraction
+    /// ([`AiryModel`](crate::scatter::airy::AiryModel)).
+    Airy {
+        /// The highest geometric order P.
+        max_order: u32,
+    },
+    /// Ray optics with Fresnel factors and chord absorption, plus Fraunhofer diffraction
+    /// ([`Geometric`](crate::scatter::geometric::Geometric)).
+    Geometric {
+        /// The highest order P.
+        max_order: u32,
+    },
+    /// The same rays summed with their phases
+    /// ([`GeometricInterference`](crate::scatter::geometric::GeometricInterference)).
+    GeometricInterference {
+        /// The highest order P.
+        max_order: u32,
+    },
+    /// The original paper's random ray shooting, counted in equal buckets of cos θ
+    /// ([`RayMc`](crate::scatter::ray_mc::RayMc), unpolarised through the trait).
+    RayMc {
+        /// Rays per polarisation.
+        rays: u64,
+        /// Equal buckets in cos θ.
+        buckets: usize,
+        /// The seed of its random streams.
+        seed: u64,
+    },
+}
+
+/// The highest geometric order the CLI uses when none is given (P = 10).
+pub const DEFAULT_MAX_ORDER: u32 = 10;
+
+impl ModelSpec {
+    /// The model's short name, as [`ScatteringModel::name`] gives it (`mie`, `debye:2`, ...).
+    pub fn name(&self) -> String {
+        match self {
+            Self::Mie => "mie".into(),
+            Self::Debye { order } => format!("debye:{order}"),
+            Self::Airy { .. } => "airy".into(),
+            Self::Geometric { .. } => "geometric".into(),
+            Self::GeometricInterference { .. } => "geometric-interference".into(),
+            Self::RayMc { .. } => "ray-mc".into(),
+        }
+    }
+
+    /// The model, its settings checked.
+    pub fn build(&self) -> Result<Box<dyn ScatteringModel>> {
+        use crate::scatter::{airy, debye, geometric, ray_mc};
+        Ok(match *self {
+            Self::Mie => Box::new(MieModel),
+            Self::Debye { order } => Box::new(debye::Debye::new(order)?),
+            Self::Airy { max_order } => Box::new(airy::AiryModel::new(max_order)?),
+            Self::Geometric { max_order } => Box::new(geometric::Geometric::new(
+                max_order,
+                geometric::GeometricTerms::ALL,
+            )?),
+            Self::GeometricInterference { max_order } => Box::new(
+                geometric::GeometricInterference::new(max_order, geometric::GeometricTerms::ALL)?,
+            ),
+            Self::RayMc {
+                rays,
+                buckets,
+                seed,
+            } => Box::new(ray_mc::RayMc::new(
+                rays,
+                buckets,
+                seed,
+                ray_mc::Polarisation::Unpolarised,
+            )?),
+        })
+    }
+
+    /// The flags that select this model in `droplet table` and `droplet phase`
+    /// (`--model airy --orders 10`, `--model ray-mc --rays N --buckets B --seed S`).
+    pub fn args(&self) -> Vec<String> {
+        let mut v = vec!["--model".to_string(), self.name()];
+        match *self {
+            Self::Mie | Self::Debye { .. } => {}
+            Self::Airy { max_order }
+            | Self::Geometric { max_order }
+            | Self::GeometricInterference { max_order } => {
+                v.extend(["--orders".into(), max_order.to_string()]);
+            }
+            Self::RayMc {
+                rays,
+                buckets,
+                seed,
+            } => v.extend([
+                "--rays".into(),
+                rays.to_string(),
+                "--buckets".into(),
+                buckets.to_string(),
+                "--seed".into(),
+                seed.to_string(),
+            ]),
+        }
+        v
+    }
+
+    /// Whether the model's intensities are smooth in the radius, so that a size average is
+    /// exact with Gauss–Legendre radii (every model but Mie, whose ripple needs the
+    /// equal-area radii, and ray-mc, which would pay a Monte Carlo run per extra radius).
+    pub fn smooth_in_radius(&self) -> bool {
+        !matches!(self, Self::Mie)
+    }
+}
+
+impl std::fmt::Display for ModelSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.args().join(" "))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,5 +331,46 @@ mod tests {
         let q = MieModel.efficiencies(&drop).unwrap();
         assert!((q.q_sca.unwrap() - 2.0228114332).abs() < 1e-9);
         assert!(Drop::new(0.0, 550.0, Complex64::new(1.33, 0.0)).is_err());
+    }
+
+    /// A spec's name is its model's, it round-trips through JSON, and bad settings are
+    /// errors naming the setting.
+    #[test]
+    fn model_specs_build_their_models() {
+        let specs = [
+            ModelSpec::Mie,
+            ModelSpec::Debye { order: 2 },
+            ModelSpec::Airy { max_order: 10 },
+            ModelSpec::Geometric { max_order: 10 },
+            ModelSpec::GeometricInterference { max_order: 3 },
+            ModelSpec::RayMc {
+                rays: 1000,
+                buckets: 3600,
+                seed: 1,
+            },
+        ];
+        for s in specs {
+            assert_eq!(s.build().unwrap().name(), s.name());
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(
+                serde_json::from_str::<ModelSpec>(&json).unwrap(),
+                s,
+                "{json}"
+            );
+        }
+        assert_eq!(
+            ModelSpec::RayMc {
+                rays: 10,
+                buckets: 20,
+                seed: 3
+            }
+            .to_string(),
+            "--model ray-mc --rays 10 --buckets 20 --seed 3"
+        );
+        let e = ModelSpec::Geometric { max_order: 1 << 30 }
+            .build()
+            .err()
+            .unwrap();
+        assert!(e.to_string().contains("max_order"), "{e}");
     }
 }

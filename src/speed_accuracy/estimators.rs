@@ -94,7 +94,8 @@ pub struct EstimatorStudyResult {
 
 /// The study's table: the 500 µm sun-disc Mie column at 550 nm.
 fn rain_phase() -> Result<Arc<PhaseSampler>> {
-    let t = crate::table::mie_water_table(500.0, &[550.0], 1e-3, true)?;
+    let t =
+        crate::table::mie_water_table(500.0, &[550.0], 1e-3, crate::table::SunProfile::Uniform)?;
     Ok(Arc::new(PhaseSampler::new(&t.columns[0])?))
 }
 

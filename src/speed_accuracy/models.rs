@@ -28,9 +28,9 @@
 //! * **Mie** size-averaged at fewer radii, and monodisperse (one drop of 500 µm: the fine
 //!   ripple and the full-contrast supernumeraries that the spread washes out).
 //! * **Airy** ([`AiryModel::new`]`(10)`), **geometric optics**
-//!   ([`Geometric::new`]`(10, true, true)`: orders 0–10, absorption, diffraction) and
-//!   **geometric optics with interference** ([`GeometricInterference::new`]`(10, true,
-//!   true)`), each size-averaged and monodisperse.
+//!   ([`Geometric::new`]`(10, GeometricTerms::ALL)`: orders 0–10, absorption, diffraction) and
+//!   **geometric optics with interference** ([`GeometricInterference::new`]`(10,
+//!   GeometricTerms::ALL)`), each size-averaged and monodisperse.
 //! * **The paper's ray-shooting histogram** ([`RayMc`], unpolarised), monodisperse as in the
 //!   paper, at 10⁴–10⁷ rays per wavelength in 1800 equal buckets of cos θ (the crate's
 //!   default: 0.095° wide at the primary bow; the paper does not state its count). Each θ of
@@ -154,7 +154,7 @@ use crate::error::{Error, Range, Result};
 use crate::plot::{LineChart, PALETTE, Series};
 use crate::scatter::airy::AiryModel;
 use crate::scatter::distribution::{SizeDistribution, phase_change, size_average};
-use crate::scatter::geometric::{Geometric, GeometricInterference};
+use crate::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
 use crate::scatter::model::{Drop, MieModel, ScatteringModel};
 use crate::scatter::ray_mc::{Polarisation, RayMc};
 use crate::spectrum::cie;
@@ -197,10 +197,13 @@ impl Family {
         Ok(match self {
             Family::Mie => Box::new(MieModel),
             Family::Airy => Box::new(AiryModel::new(GEOMETRIC_MAX_ORDER)?),
-            Family::Geometric => Box::new(Geometric::new(GEOMETRIC_MAX_ORDER, true, true)?),
-            Family::GeometricInterference => {
-                Box::new(GeometricInterference::new(GEOMETRIC_MAX_ORDER, true, true)?)
+            Family::Geometric => {
+                Box::new(Geometric::new(GEOMETRIC_MAX_ORDER, GeometricTerms::ALL)?)
             }
+            Family::GeometricInterference => Box::new(GeometricInterference::new(
+                GEOMETRIC_MAX_ORDER,
+                GeometricTerms::ALL,
+            )?),
         })
     }
 }
@@ -357,8 +360,8 @@ impl Default for ModelStudy {
             &[1e-1, 1e-2, 1e-3],
         );
         Self {
-            median_radius_um: 500.0,
-            rel_spread: 0.1,
+            median_radius_um: crate::table::RAIN_MEDIAN_RADIUS_UM,
+            rel_spread: crate::table::RAIN_REL_SPREAD,
             temperature_c: 20.0,
             wavelengths_nm: (0..=20).map(|i| 380.0 + 20.0 * f64::from(i)).collect(),
             eval_deg: (124.0, 146.0),
@@ -722,23 +725,14 @@ impl Context {
 
     /// p(θ) per wavelength read from a droplet table built as a renderer would build it.
     fn table(&self, tolerance: f64, radii: usize) -> Result<Vec<Vec<f64>>> {
-        let source = crate::table::DistributionSource::new(
-            Box::new(crate::scatter::model::MieModel),
-            self.dist,
-            crate::table::IndexSource::Water(self.water),
-            radii,
-        );
-        let spec = crate::table::TableSpec {
-            model: "mie".into(),
+        let recipe = crate::table::TableRecipe {
             radius_um: self.radius_um,
-            distribution: "lognormal".into(),
-            wavelengths_nm: self.wavelengths_nm.clone(),
-            tolerance,
-            sun_disc: true,
-            limb_darkening: false,
-            polarised: false,
+            index: crate::table::IndexSpec::of(&crate::table::IndexSource::Water(self.water)),
+            ..crate::table::TableRecipe::mie(self.dist, radii, &self.wavelengths_nm)
+                .with_sun(crate::table::SunProfile::Uniform)
+                .with_tolerance(tolerance)
         };
-        let table = crate::table::build(&spec, &source, &|| {})?;
+        let table = recipe.build(&|| {})?;
         Ok(table
             .columns
             .iter()

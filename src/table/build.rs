@@ -206,11 +206,8 @@ pub struct TableSpec {
     pub wavelengths_nm: Vec<f64>,
     /// ∫ |p − p̂| dΩ allowed per column, in (0, 1).
     pub tolerance: f64,
-    /// Average over the sun's disc.
-    pub sun_disc: bool,
-    /// With `sun_disc`: darken the disc's limb by the Eddington law
-    /// ([`SunProfile::Eddington`](super::SunProfile::Eddington)) instead of a uniform disc.
-    pub limb_darkening: bool,
+    /// The sun the phase functions are averaged over (or a point).
+    pub sun: sun::SunProfile,
     /// Store the per-polarisation phase functions too (when the source gives them).
     pub polarised: bool,
 }
@@ -319,20 +316,9 @@ pub(crate) fn fine_grid_for(
 }
 
 fn column(spec: &TableSpec, source: &dyn ColumnSource, wavelength_nm: f64) -> Result<TableColumn> {
-    let theta = fine_grid(source, wavelength_nm, spec.sun_disc, spec.tolerance)?;
+    let theta = fine_grid(source, wavelength_nm, spec.sun.is_disc(), spec.tolerance)?;
     let s = source.sample(wavelength_nm, &theta)?;
-    let profile = if spec.limb_darkening {
-        sun::SunProfile::Eddington
-    } else {
-        sun::SunProfile::Uniform
-    };
-    let smooth = |v: &[f64]| {
-        if spec.sun_disc {
-            sun::sun_disc_average_with(&theta, v, sun::SUN_RADIUS_RAD, profile)
-        } else {
-            Ok(v.to_vec())
-        }
-    };
+    let smooth = |v: &[f64]| spec.sun.average(&theta, v);
     let p = smooth(&s.phase_per_sr)?;
     let polarised = match (spec.polarised, s.polarised.as_ref()) {
         (true, Some((a, b))) => Some((smooth(a)?, smooth(b)?)),
@@ -382,63 +368,29 @@ fn column(spec: &TableSpec, source: &dyn ColumnSource, wavelength_nm: f64) -> Re
 }
 
 /// The common case: a monodisperse Lorenz–Mie table of water (IAPWS, 20 °C) for a drop of
-/// `radius_um` at `wavelengths_nm`, to `tolerance`, optionally averaged over the sun's disc.
+/// `radius_um` at `wavelengths_nm`, to `tolerance`, optionally averaged over the sun's
+/// uniform disc ([`TableRecipe::mono_mie`](super::TableRecipe::mono_mie)).
 pub fn mie_water_table(
     radius_um: f64,
     wavelengths_nm: &[f64],
     tolerance: f64,
-    sun_disc: bool,
+    sun: sun::SunProfile,
 ) -> Result<DropletTable> {
-    let water = Water::new(crate::water::IndexModel::Iapws, 20.0)?;
-    let source = MonoSource {
-        model: Box::new(crate::scatter::model::MieModel),
-        radius_um,
-        index: IndexSource::Water(water),
-    };
-    let spec = TableSpec {
-        model: "mie".into(),
-        radius_um,
-        distribution: "mono".into(),
-        wavelengths_nm: wavelengths_nm.to_vec(),
-        tolerance,
-        sun_disc,
-        limb_darkening: false,
-        polarised: false,
-    };
-    build(&spec, &source, &|| {})
+    super::TableRecipe::mono_mie(radius_um, wavelengths_nm)
+        .with_tolerance(tolerance)
+        .with_sun(sun)
+        .build(&|| {})
 }
 
 /// The radii of a size-distribution table by default (equal-area, [`DistributionSource::new`]).
 pub const DEFAULT_RADII: usize = 16;
 
-/// The default table for rain: median radius 500 µm, 10 % lognormal spread
-/// ([`DEFAULT_RADII`] equal-area radii), Lorenz–Mie, water at 20 °C (IAPWS), the sun's disc,
-/// tolerance 10⁻³, at `wavelengths_nm` (the CLI's default is 380–780 nm every 10 nm).
-/// `done` is called once per finished wavelength.
+/// The default table for rain ([`TableRecipe::rain`](super::TableRecipe::rain)): median
+/// radius 500 µm, 10 % lognormal spread ([`DEFAULT_RADII`] equal-area radii), Lorenz–Mie,
+/// water at 20 °C (IAPWS), the sun's disc, tolerance 10⁻³, at `wavelengths_nm` (the CLI's
+/// default is 380–780 nm every 10 nm). `done` is called once per finished wavelength.
 pub fn rain_table(wavelengths_nm: &[f64], done: &(dyn Fn() + Sync)) -> Result<DropletTable> {
-    use crate::scatter::distribution::SizeDistribution;
-    let water = Water::new(crate::water::IndexModel::Iapws, 20.0)?;
-    let distribution = SizeDistribution::LogNormal {
-        median_radius_um: 500.0,
-        rel_spread: 0.1,
-    };
-    let source = DistributionSource::new(
-        Box::new(crate::scatter::model::MieModel),
-        distribution,
-        IndexSource::Water(water),
-        DEFAULT_RADII,
-    );
-    let spec = TableSpec {
-        model: "mie".into(),
-        radius_um: 500.0,
-        distribution: distribution.name(),
-        wavelengths_nm: wavelengths_nm.to_vec(),
-        tolerance: 1e-3,
-        sun_disc: true,
-        limb_darkening: false,
-        polarised: false,
-    };
-    build(&spec, &source, done)
+    super::TableRecipe::rain(wavelengths_nm).build(done)
 }
 
 /// Builds the table of `spec` from `source`, wavelengths in parallel (each column is
@@ -450,12 +402,6 @@ pub fn build(
     done: &(dyn Fn() + Sync),
 ) -> Result<DropletTable> {
     TOLERANCE.check("tolerance", spec.tolerance)?;
-    if spec.limb_darkening && !spec.sun_disc {
-        return Err(Error::InvalidInput {
-            name: "limb_darkening",
-            reason: "limb darkening needs the sun's disc (sun_disc)".into(),
-        });
-    }
     if spec.wavelengths_nm.is_empty() {
         return Err(Error::InvalidInput {
             name: "wavelengths_nm",
@@ -486,9 +432,9 @@ pub fn build(
         radius_um: spec.radius_um,
         distribution: spec.distribution.clone(),
         tolerance: spec.tolerance,
-        sun_disc: spec.sun_disc,
-        limb_darkening: spec.limb_darkening,
+        sun: spec.sun,
         interpolation: Interpolation::LinearTheta,
+        provenance: None,
         columns,
     };
     table.validate()?;
@@ -505,10 +451,7 @@ mod tests {
         let water = Water::new(crate::water::IndexModel::Iapws, 20.0).unwrap();
         DistributionSource::new(
             Box::new(crate::scatter::model::MieModel),
-            crate::scatter::distribution::SizeDistribution::LogNormal {
-                median_radius_um: 500.0,
-                rel_spread: 0.1,
-            },
+            super::super::RAIN,
             IndexSource::Water(water),
             DEFAULT_RADII,
         )

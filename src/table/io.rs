@@ -1,17 +1,21 @@
 //! Writing and reading tables.
 //!
 //! * **JSON** holds everything: `{"model", "radius_um", "distribution", "tolerance",
-//!   "sun_disc", "limb_darkening", "interpolation", "columns": [{"wavelength_nm", "theta_rad",
+//!   "sun_disc", "limb_darkening", "interpolation", "provenance", "columns": [{"wavelength_nm", "theta_rad",
 //!   "phase_per_sr", "q_ext", "q_sca", "albedo", "g", ...}]}`. Each column has its own grid;
-//!   θ ascends from 0 to π. `sun_disc`, `limb_darkening` and `interpolation` may be absent
-//!   (false, false, linear in θ), so a file of this shape written by anyone else loads too.
+//!   θ ascends from 0 to π. `sun_disc`, `limb_darkening`, `interpolation` and `provenance`
+//!   may be absent (false, false, linear in θ, unknown), so a file of this shape written by
+//!   anyone else, or by a droplet before 0.1's provenance, loads too. `provenance` holds the
+//!   crate version and the [`TableRecipe`](super::TableRecipe) that made the table.
 //!   Numbers are written in their shortest round-trip form, so loading reproduces the table
 //!   exactly.
 //! * **CSV**: one row per angle, a column per wavelength, on the union of the columns' grids.
 //!   Each column's interpolant is linear between its own points, so sampled on a superset of
 //!   them and read back linearly it is the same function: loading gives each column the union
-//!   grid with exactly the same p(θ) everywhere. Scalars are `#` lines at the end. Polarised
-//!   columns and cross-sections are in the JSON only.
+//!   grid with exactly the same p(θ) everywhere. Scalars are `#` lines at the end: the
+//!   efficiencies, albedo and g, the cross-sections per drop when the table has them (what
+//!   the volume integrators read), and the provenance as one line of JSON. Polarised columns
+//!   and the refinement's record are in the JSON only.
 //! * **Mitsuba 3 `tabphase`**: one file per wavelength, `values` at the nodes of a uniform
 //!   grid of cos θ from −1 (backward, first value) to 1 (forward, last value). Mitsuba's
 //!   documented parameter is the physics cos θ, the same as droplet's; internally its wi
@@ -83,8 +87,8 @@ pub fn to_csv(table: &DropletTable) -> Result<String> {
         table.radius_um,
         table.distribution,
         table.tolerance,
-        table.sun_disc,
-        table.limb_darkening
+        table.sun.is_disc(),
+        table.sun.is_limb_darkened()
     );
     out += "theta_rad";
     for c in &table.columns {
@@ -113,6 +117,29 @@ pub fn to_csv(table: &DropletTable) -> Result<String> {
         }
         out.push('\n');
     }
+    // The cross-sections per drop the volume integrators need, when every column has them.
+    for (name, get) in [
+        (
+            "c_ext_um2",
+            (|c: &TableColumn| c.c_ext_um2) as fn(&TableColumn) -> Option<f64>,
+        ),
+        ("c_sca_um2", |c| c.c_sca_um2),
+    ] {
+        if let Some(v) = table.columns.iter().map(get).collect::<Option<Vec<f64>>>() {
+            let _ = write!(out, "# {name}");
+            for x in v {
+                let _ = write!(out, ",{x:?}");
+            }
+            out.push('\n');
+        }
+    }
+    if let Some(p) = &table.provenance {
+        let json = serde_json::to_string(p).map_err(|e| Error::InvalidInput {
+            name: "table",
+            reason: e.to_string(),
+        })?;
+        let _ = writeln!(out, "{PROVENANCE}{json}");
+    }
     Ok(out)
 }
 
@@ -122,6 +149,9 @@ fn parse_num(s: &str, what: &str) -> Result<f64> {
         reason: format!("{what}: '{s}' is not a number"),
     })
 }
+
+/// The CSV line that holds the provenance, as JSON.
+const PROVENANCE: &str = "# provenance: ";
 
 /// A table from CSV text written by [`to_csv`].
 pub fn from_csv(text: &str) -> Result<DropletTable> {
@@ -151,7 +181,13 @@ pub fn from_csv(text: &str) -> Result<DropletTable> {
     let mut theta = Vec::new();
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); k];
     let mut scalars: std::collections::HashMap<String, Vec<f64>> = Default::default();
+    let mut provenance = None;
     for (i, line) in lines.enumerate() {
+        if let Some(json) = line.strip_prefix(PROVENANCE) {
+            provenance =
+                Some(serde_json::from_str(json).map_err(|e| bad(format!("provenance: {e}")))?);
+            continue;
+        }
         let cells: Vec<&str> = line.split(',').collect();
         if let Some(name) = cells[0].strip_prefix("# ") {
             let v: Vec<f64> = cells[1..]
@@ -192,8 +228,8 @@ pub fn from_csv(text: &str) -> Result<DropletTable> {
                 g: scalar("g", j)?,
                 perp_per_sr: None,
                 par_per_sr: None,
-                c_ext_um2: None,
-                c_sca_um2: None,
+                c_ext_um2: scalars.get("c_ext_um2").and_then(|v| v.get(j).copied()),
+                c_sca_um2: scalars.get("c_sca_um2").and_then(|v| v.get(j).copied()),
                 refinement: None,
             })
         })
@@ -203,9 +239,12 @@ pub fn from_csv(text: &str) -> Result<DropletTable> {
         radius_um: parse_num(&field("radius_um")?, "radius_um")?,
         distribution: field("distribution")?,
         tolerance: parse_num(&field("tolerance")?, "tolerance")?,
-        sun_disc: field("sun_disc")? == "true",
-        limb_darkening: field("limb_darkening").is_ok_and(|v| v == "true"),
+        sun: super::SunProfile::from_flags(
+            field("sun_disc")? == "true",
+            field("limb_darkening").is_ok_and(|v| v == "true"),
+        )?,
         interpolation: Interpolation::LinearTheta,
+        provenance,
         columns,
     };
     t.validate()?;

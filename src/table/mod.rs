@@ -17,6 +17,7 @@ mod build;
 mod grid;
 pub mod io;
 pub mod radii_study;
+mod recipe;
 mod sun;
 
 pub use build::{
@@ -24,6 +25,9 @@ pub use build::{
     TOLERANCE, TableSpec, build, mie_water_table, rain_table,
 };
 pub use grid::refine;
+pub use recipe::{
+    IndexSpec, Provenance, RAIN, RAIN_MEDIAN_RADIUS_UM, RAIN_REL_SPREAD, TableRecipe,
+};
 pub use sun::{SUN_RADIUS_RAD, SunProfile, sun_disc_average, sun_disc_average_with};
 
 use crate::error::{Error, Result};
@@ -227,6 +231,10 @@ fn local_i1(s: f64, c: f64, h: f64) -> f64 {
     s * a + c * b
 }
 
+/// How near a wavelength must be to a column's to name it, nm: far below any spacing a
+/// table has, far above the rounding of a decimal wavelength read or printed.
+pub const WAVELENGTH_MATCH_NM: f64 = 1e-6;
+
 /// A spectral droplet table.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct DropletTable {
@@ -238,16 +246,17 @@ pub struct DropletTable {
     pub distribution: String,
     /// The refinement tolerance: ∫ |p − p̂| dΩ per column.
     pub tolerance: f64,
-    /// Whether p is averaged over the sun's disc.
-    #[serde(default)]
-    pub sun_disc: bool,
-    /// Whether that disc is limb-darkened (the Eddington law, [`SunProfile::Eddington`]);
-    /// false (uniform) when a file does not say.
-    #[serde(default)]
-    pub limb_darkening: bool,
+    /// The sun p is seen under, written as the file's two flags `sun_disc` and
+    /// `limb_darkening` (a point sun when a file has neither).
+    #[serde(flatten, with = "sun_flags")]
+    pub sun: SunProfile,
     /// How p is read between points (linear in θ when a file does not say).
     #[serde(default)]
     pub interpolation: Interpolation,
+    /// How the table was made (crate version and [`TableRecipe`]); absent in files written
+    /// before droplet recorded it and in foreign ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
     /// One column per wavelength, ascending.
     pub columns: Vec<TableColumn>,
 }
@@ -272,25 +281,71 @@ impl DropletTable {
                 reason: "wavelengths must ascend strictly".into(),
             });
         }
-        if self.limb_darkening && !self.sun_disc {
-            return Err(Error::InvalidInput {
-                name: "limb_darkening",
-                reason: "a limb-darkened disc without the sun's disc (sun_disc false)".into(),
-            });
-        }
         Ok(())
     }
 
-    /// The column at exactly this wavelength, if present.
+    /// The column at this wavelength to within [`WAVELENGTH_MATCH_NM`], if present.
     pub fn column(&self, wavelength_nm: f64) -> Option<&TableColumn> {
         self.columns
             .iter()
-            .find(|c| c.wavelength_nm == wavelength_nm)
+            .find(|c| (c.wavelength_nm - wavelength_nm).abs() <= WAVELENGTH_MATCH_NM)
+    }
+
+    /// [`column`](Self::column), or an error naming the wavelength and the table's nearest
+    /// few (at most five, nearest first).
+    pub fn column_at(&self, wavelength_nm: f64) -> Result<&TableColumn> {
+        self.column(wavelength_nm).ok_or_else(|| {
+            let mut near = self.wavelengths_nm();
+            near.sort_by(|a, b| {
+                (a - wavelength_nm)
+                    .abs()
+                    .total_cmp(&(b - wavelength_nm).abs())
+            });
+            let shown: Vec<String> = near.iter().take(5).map(|w| w.to_string()).collect();
+            Error::InvalidInput {
+                name: "wavelength_nm",
+                reason: format!(
+                    "the table has no column within {WAVELENGTH_MATCH_NM} nm of {wavelength_nm} nm; \
+                     the nearest of its {} are {} nm",
+                    self.columns.len(),
+                    shown.join(", ")
+                ),
+            }
+        })
     }
 
     /// The wavelengths.
     pub fn wavelengths_nm(&self) -> Vec<f64> {
         self.columns.iter().map(|c| c.wavelength_nm).collect()
+    }
+}
+
+/// A [`SunProfile`] as the two flags of a table file, `sun_disc` and `limb_darkening` (each
+/// false when absent; a limb-darkened point is refused).
+mod sun_flags {
+    use super::SunProfile;
+
+    #[derive(serde::Serialize, serde::Deserialize)]
+    struct Flags {
+        #[serde(default)]
+        sun_disc: bool,
+        #[serde(default)]
+        limb_darkening: bool,
+    }
+
+    pub fn serialize<S: serde::Serializer>(sun: &SunProfile, s: S) -> Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(
+            &Flags {
+                sun_disc: sun.is_disc(),
+                limb_darkening: sun.is_limb_darkened(),
+            },
+            s,
+        )
+    }
+
+    pub fn deserialize<'de, D: serde::Deserializer<'de>>(d: D) -> Result<SunProfile, D::Error> {
+        let f: Flags = serde::Deserialize::deserialize(d)?;
+        SunProfile::from_flags(f.sun_disc, f.limb_darkening).map_err(serde::de::Error::custom)
     }
 }
 
@@ -346,6 +401,29 @@ mod tests {
         let exact = 2.0 * std::f64::consts::PI * (h * h / 3.0 - h.powi(4) / 30.0);
         assert!((got - exact).abs() < 1e-12 * exact, "{got} vs {exact}");
         assert!(iso.validate().is_ok());
+        // A wavelength is found to within 1e-6 nm; an absent one names the nearest five.
+        let table = DropletTable {
+            model: "test".into(),
+            radius_um: 1.0,
+            distribution: "mono".into(),
+            tolerance: 1e-3,
+            sun: SunProfile::Point,
+            interpolation: Interpolation::LinearTheta,
+            provenance: None,
+            columns: (0..10)
+                .map(|i| TableColumn {
+                    wavelength_nm: 400.0 + 10.0 * i as f64,
+                    ..iso.clone()
+                })
+                .collect(),
+        };
+        assert_eq!(table.column_at(430.0000004).unwrap().wavelength_nm, 430.0);
+        assert!(table.column(430.000002).is_none());
+        let e = table.column_at(433.0).unwrap_err().to_string();
+        assert!(
+            e.contains("433 nm") && e.contains("430, 440, 420, 450, 410 nm") && !e.contains("400"),
+            "{e}"
+        );
         let mut bad = iso.clone();
         bad.theta_rad[1] = 2.0;
         assert!(bad.validate().is_err());

@@ -30,14 +30,58 @@ use crate::error::{Error, Range, Result};
 /// The sun's mean angular radius in radians (0.2665°).
 pub const SUN_RADIUS_RAD: f64 = 0.2665 * PI / 180.0;
 
-/// How the sun's brightness falls from the centre of its disc to the limb.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The sun a table's phase functions are seen under: a point (no average), a uniformly
+/// bright disc, or a disc whose brightness falls to the limb. The one identity of the sun
+/// that tables, their builders and the CLI carry (a file's `sun_disc` and `limb_darkening`).
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum SunProfile {
-    /// Uniformly bright.
+    /// A point: the phase functions as the model gives them.
     #[default]
+    Point,
+    /// A uniformly bright disc of radius [`SUN_RADIUS_RAD`].
+    #[serde(rename = "disc")]
     Uniform,
-    /// The Eddington grey-atmosphere law, I(μ)/I(1) = (2 + 3μ)/5.
+    /// A disc limb-darkened by the Eddington grey-atmosphere law, I(μ)/I(1) = (2 + 3μ)/5.
+    #[serde(rename = "limb-darkened-disc")]
     Eddington,
+}
+
+impl SunProfile {
+    /// From the two flags of the CLI and of table files; a limb-darkened point is an error.
+    pub fn from_flags(sun_disc: bool, limb_darkening: bool) -> Result<Self> {
+        match (sun_disc, limb_darkening) {
+            (false, false) => Ok(Self::Point),
+            (true, false) => Ok(Self::Uniform),
+            (true, true) => Ok(Self::Eddington),
+            (false, true) => Err(Error::InvalidInput {
+                name: "limb_darkening",
+                reason: "darkens the sun's disc, so it needs the disc (sun_disc)".into(),
+            }),
+        }
+    }
+
+    /// Whether the sun is a disc (uniform or darkened), the first flag of
+    /// [`from_flags`](Self::from_flags).
+    pub fn is_disc(self) -> bool {
+        self != Self::Point
+    }
+
+    /// Whether the disc is limb-darkened, the second flag.
+    pub fn is_limb_darkened(self) -> bool {
+        self == Self::Eddington
+    }
+
+    /// `p` on the grid `theta` as seen under this sun: unchanged for a point, else its
+    /// average over the disc of radius [`SUN_RADIUS_RAD`] ([`sun_disc_average_with`]).
+    pub fn average(self, theta: &[f64], p: &[f64]) -> Result<Vec<f64>> {
+        match self {
+            Self::Point => Ok(p.to_vec()),
+            _ => sun_disc_average_with(theta, p, SUN_RADIUS_RAD, self),
+        }
+    }
 }
 
 /// Gauss–Legendre nodes on [0, 1] and weights (6 points).
@@ -89,7 +133,7 @@ fn arc(
 ) -> f64 {
     let phi = extent(sc, cc, st, ct, cos_rho);
     match profile {
-        SunProfile::Uniform => phi,
+        SunProfile::Point | SunProfile::Uniform => phi,
         SunProfile::Eddington if phi > 0.0 => {
             // Over the half arc 0 ≤ φ ≤ Φ/2, with φ = (Φ/2) sin(πu/2).
             let half = 0.5 * phi;
@@ -115,7 +159,8 @@ pub fn sun_disc_average(theta: &[f64], p: &[f64], rho: f64) -> Result<Vec<f64>> 
     sun_disc_average_with(theta, p, rho, SunProfile::Uniform)
 }
 
-/// [`sun_disc_average`] for a disc whose brightness follows `profile`.
+/// [`sun_disc_average`] for a disc whose brightness follows `profile` (a
+/// [`SunProfile::Point`] is read as a uniform disc of radius `rho` here).
 pub fn sun_disc_average_with(
     theta: &[f64],
     p: &[f64],
@@ -248,7 +293,7 @@ mod tests {
                     let dalpha = rho * 0.5 * PI * (0.5 * PI * v).cos() * 0.5 * w;
                     let mu = (1.0 - (alpha.sin() / rho.sin()).powi(2)).max(0.0).sqrt();
                     let bright = match profile {
-                        SunProfile::Uniform => 1.0,
+                        SunProfile::Point | SunProfile::Uniform => 1.0,
                         SunProfile::Eddington => (2.0 + 3.0 * mu) / 5.0,
                     };
                     for j in 0..256 {

@@ -597,7 +597,12 @@ fn mitsuba_volpath(
                     integrator,
                     samples: n,
                     seed: 900 + k as u64,
-                    ..SlabSpec::new(omega, tau, phase, mu0, mu)
+                    albedo: omega,
+                    optical_depth: tau,
+                    phase,
+                    mu0,
+                    view_mu: mu,
+                    ..SlabSpec::default()
                 };
                 runs.push((key, spec.run(&|_| {})?, n, how));
                 runs.len() - 1

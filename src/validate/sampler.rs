@@ -111,7 +111,12 @@ pub fn run(ctx: &Context, progress: Progress<'_>) -> Result<Vec<Check>> {
         Section::Sampler,
         "building the 100 µm Mie table (450, 550, 650 nm)",
     );
-    let table = crate::table::mie_water_table(RADIUS_UM, &WAVELENGTHS_NM, 1e-3, false)?;
+    let table = crate::table::mie_water_table(
+        RADIUS_UM,
+        &WAVELENGTHS_NM,
+        1e-3,
+        crate::table::SunProfile::Point,
+    )?;
     let samplers = PhaseSampler::for_table(&table)?;
     let samples = if ctx.quick { 100_000 } else { 1_000_000 };
     let k = samplers.len();

@@ -167,7 +167,12 @@ fn slab(
         integrator,
         samples,
         seed,
-        ..SlabSpec::new(albedo, tau, phase, mu0, mu)
+        albedo,
+        optical_depth: tau,
+        phase,
+        mu0,
+        view_mu: mu,
+        ..SlabSpec::default()
     }
 }
 

@@ -208,7 +208,9 @@ mod tests {
 
     #[test]
     fn truncation_keeps_scattering_outside_the_cone() {
-        let t = crate::table::mie_water_table(200.0, &[550.0], 1e-2, true).unwrap();
+        let t =
+            crate::table::mie_water_table(200.0, &[550.0], 1e-2, crate::table::SunProfile::Uniform)
+                .unwrap();
         let p = Arc::new(PhaseSampler::new(&t.columns[0]).unwrap());
         let o = Optics::new(2.0, 0.999, Phase::Table(p.clone())).unwrap();
         let c = 1f64.to_radians();

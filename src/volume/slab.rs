@@ -120,17 +120,19 @@ pub struct SlabResult {
 /// Valid direction cosines.
 pub const MU: Range = Range::open_closed(0.0, 1.0);
 
-impl SlabSpec {
-    /// The experiment on a slab of albedo ω, optical depth τ and phase function `phase`,
-    /// the collimated sun at μ₀ seen at μ in the sun's azimuth (φ = 0), with the unbiased
-    /// path tracer, 100 000 samples and seed 1; change the fields for anything else.
-    pub fn new(albedo: f64, optical_depth: f64, phase: Phase, mu0: f64, view_mu: f64) -> Self {
+impl Default for SlabSpec {
+    /// A conservative (ω = 1), isotropically scattering slab of optical depth 1 under the
+    /// collimated sun overhead (μ₀ = 1), seen along the normal (μ = 1) in the sun's azimuth,
+    /// with the unbiased path tracer, 100 000 samples and seed 1. Name the fields you change,
+    /// `SlabSpec { albedo: 0.8, optical_depth: 2.0, view_mu: 0.5, ..SlabSpec::default() }`,
+    /// so that no two of its five numbers can be swapped unseen.
+    fn default() -> Self {
         Self {
-            albedo,
-            optical_depth,
-            phase,
-            mu0,
-            view_mu,
+            albedo: 1.0,
+            optical_depth: 1.0,
+            phase: Phase::Isotropic,
+            mu0: 1.0,
+            view_mu: 1.0,
             azimuth_rad: 0.0,
             illumination: Illumination::Collimated,
             integrator: SlabIntegrator::Path(PathTracer::default()),
@@ -138,7 +140,9 @@ impl SlabSpec {
             seed: 1,
         }
     }
+}
 
+impl SlabSpec {
     /// Checks every parameter.
     pub fn validate(&self) -> Result<()> {
         ALBEDO.check("albedo", self.albedo)?;

@@ -11,7 +11,6 @@ use std::f64::consts::PI;
 
 use serde::Serialize;
 
-use super::optics::Phase;
 use super::path::{PathTracer, Weighting};
 use super::reference::SemiInfinite;
 use super::slab::{Illumination, SlabIntegrator, SlabSpec};
@@ -118,7 +117,10 @@ pub fn estimator_bias(
             integrator: SlabIntegrator::Path(tracer),
             samples,
             seed,
-            ..SlabSpec::new(OMEGA, f64::INFINITY, Phase::Isotropic, 1.0, VIEW_MU)
+            albedo: OMEGA,
+            optical_depth: f64::INFINITY,
+            view_mu: VIEW_MU,
+            ..SlabSpec::default()
         };
         let r = spec.run(&|_| {})?;
         let (value, stderr) = (r.radiance_up, r.stderr.radiance_up);
