@@ -493,11 +493,7 @@ impl ModelArgs {
                     Some(b) => whole("--buckets", b, Range::closed(1.0, 1e7))? as usize,
                     None => default_buckets,
                 },
-                seed: whole(
-                    "--seed",
-                    &self.seed,
-                    Range::closed(0.0, 9.007_199_254_740_992e15),
-                )?,
+                seed: whole("--seed", &self.seed, SEEDS)?,
             },
             other => match other.strip_prefix("debye:") {
                 Some(p) => ModelSpec::Debye {
@@ -592,4 +588,28 @@ pub fn read_table(
     path: &std::path::Path,
 ) -> Result<droplet::table::DropletTable, CliError> {
     droplet::table::io::read(path).map_err(|e| CliError::flag(flag, e))
+}
+
+/// Valid seeds: the whole numbers an f64 holds exactly.
+const SEEDS: Range = Range::closed(0.0, 9.007_199_254_740_992e15);
+
+/// `--seed`, shared by the commands that draw random numbers.
+#[derive(clap::Args, Debug)]
+pub struct SeedArg {
+    /// Seed of the random streams (for chi2, wavelength i uses seed + i); the results are
+    /// the same for any number of threads.
+    #[arg(
+        long,
+        default_value = "1",
+        allow_hyphen_values = true,
+        value_name = "S"
+    )]
+    seed: String,
+}
+
+impl SeedArg {
+    /// The seed, a whole number in [0, 2⁵³].
+    pub fn get(&self) -> Result<u64, CliError> {
+        whole("--seed", &self.seed, SEEDS)
+    }
 }

@@ -8,7 +8,7 @@ use droplet::sampling::chi2::{Chi2Config, WeightCheck};
 use droplet::sampling::phase_sampler::PhaseSampler;
 use glam::DVec3;
 
-use super::args::{CliError, read_table, whole};
+use super::args::{CliError, SeedArg, read_table, whole};
 
 /// The flags of `droplet chi2` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -24,14 +24,8 @@ pub struct Chi2Args {
         value_name = "N"
     )]
     samples: String,
-    /// Seed of the sample streams (wavelength i uses seed + i).
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    seed: String,
+    #[command(flatten)]
+    seed: SeedArg,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -59,11 +53,7 @@ struct Output {
 /// The report and the exit code: 0 when every test passes, 1 when any fails.
 pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
     let samples = whole("--samples", &a.samples, Range::closed(1.0, 1e10))? as usize;
-    let seed = whole(
-        "--seed",
-        &a.seed,
-        Range::closed(0.0, 9.007_199_254_740_992e15),
-    )?;
+    let seed = a.seed.get()?;
     let table = read_table("--table", &a.table)?;
     let samplers = PhaseSampler::for_table(&table).map_err(|e| CliError::flag("--table", e))?;
     // An oblique incident direction, so the frame is exercised away from the poles.

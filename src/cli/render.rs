@@ -15,7 +15,9 @@ use droplet::volume::path::PathTracer;
 use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, list, number_in, output_dir_exists, read_table, whole};
+use super::args::{
+    CliError, PaperArgs, SeedArg, list, number_in, output_dir_exists, read_table, whole,
+};
 
 /// The flags of `droplet render` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -64,14 +66,8 @@ pub struct RenderArgs {
     /// Threads (default: every core). The image is the same for any number.
     #[arg(long, allow_hyphen_values = true, value_name = "T")]
     threads: Option<String>,
-    /// Seed of the per-sample random streams.
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    seed: String,
+    #[command(flatten)]
+    seed: SeedArg,
     /// The PNG to write (8-bit sRGB).
     #[arg(long, value_name = "FILE.png")]
     out: PathBuf,
@@ -203,11 +199,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
     let width = whole("--width", &a.width, size)? as u32;
     let height = whole("--height", &a.height, size)? as u32;
     let spp = whole("--spp", &a.spp, SPP)? as u32;
-    let seed = whole(
-        "--seed",
-        &a.seed,
-        Range::closed(0.0, 9.007_199_254_740_992e15),
-    )?;
+    let seed = a.seed.get()?;
     let threads = a
         .threads
         .as_deref()

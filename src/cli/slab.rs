@@ -13,7 +13,7 @@ use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, MU, SlabIntegrator, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, number_in, read_table, whole};
+use super::args::{CliError, PaperArgs, SeedArg, number_in, read_table, whole};
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -87,14 +87,8 @@ pub struct SlabArgs {
         value_name = "N"
     )]
     samples: String,
-    /// Seed.
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    seed: String,
+    #[command(flatten)]
+    seed: SeedArg,
     /// Print one JSON object.
     #[arg(long)]
     json: bool,
@@ -163,11 +157,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         Range::closed(-360.0, 360.0),
     )?;
     let samples = whole("--samples", &a.samples, Range::closed(2.0, 1e12))?;
-    let seed = whole(
-        "--seed",
-        &a.seed,
-        Range::closed(0.0, 9.007_199_254_740_992e15),
-    )?;
+    let seed = a.seed.get()?;
     let illumination = match a.light.as_str() {
         "sun" => Illumination::Collimated,
         "planar" => Illumination::Diffuse,

@@ -6,7 +6,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::variance::variance_study;
 
-use super::args::{CliError, fmt_num, read_table, table, whole};
+use super::args::{CliError, SeedArg, fmt_num, read_table, table, whole};
 
 /// The flags of `droplet variance` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -23,14 +23,8 @@ pub struct VarianceArgs {
         value_name = "N"
     )]
     samples: String,
-    /// Seed.
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
-    seed: String,
+    #[command(flatten)]
+    seed: SeedArg,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -43,11 +37,7 @@ struct Output {
 
 pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
     let samples = whole("--samples", &a.samples, Range::closed(2.0, 1e9))? as usize;
-    let seed = whole(
-        "--seed",
-        &a.seed,
-        Range::closed(0.0, 9.007_199_254_740_992e15),
-    )?;
+    let seed = a.seed.get()?;
     let lib = |e: droplet::Error| CliError::flag("--table", e);
     let t = match &a.table {
         Some(p) => read_table("--table", p)?,
