@@ -571,11 +571,7 @@ impl IndexArgs {
             }
             None => droplet::table::IndexSpec::Water {
                 model: self.water_model.model(),
-                temperature_c: number_in(
-                    "--temperature-c",
-                    &self.temperature_c,
-                    Range::closed(-273.15, 1e4),
-                )?,
+                temperature_c: temperature_c(&self.temperature_c)?,
             },
         })
     }
@@ -612,4 +608,9 @@ impl SeedArg {
     pub fn get(&self) -> Result<u64, CliError> {
         whole("--seed", &self.seed, SEEDS)
     }
+}
+
+/// `--temperature-c`: a water temperature in °C (the water models narrow the range).
+pub fn temperature_c(s: &str) -> Result<f64, CliError> {
+    number_in("--temperature-c", s, Range::closed(-273.15, 1e4))
 }

@@ -8,7 +8,7 @@ use droplet::scatter::mie::{self, Mie};
 use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 
-use super::args::{CliError, fmt_num, index, list, number_in, table};
+use super::args::{CliError, fmt_num, index, list, number_in, table, temperature_c};
 
 /// The flags of `droplet mie` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -99,11 +99,7 @@ fn sphere(a: &MieArgs) -> Result<(f64, Complex64), CliError> {
             let m = match given {
                 Some(m) => m,
                 None => {
-                    let t = number_in(
-                        "--temperature-c",
-                        &a.temperature_c,
-                        Range::closed(-273.15, 1e4),
-                    )?;
+                    let t = temperature_c(&a.temperature_c)?;
                     Water::new(IndexModel::Iapws, t)
                         .and_then(|w| w.index(l))
                         .map_err(|e| CliError::from_library(e, FLAGS))?

@@ -9,7 +9,7 @@ use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::args::{CliError, ModelArgs, index, list, number_in, table};
+use super::args::{CliError, ModelArgs, index, list, number_in, table, temperature_c};
 
 /// The flags of `droplet phase` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -194,7 +194,7 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
         Some(_) => None,
         None => {
             let t = match &a.temperature_c {
-                Some(s) => number_in("--temperature-c", s, Range::closed(-273.15, 1e4))?,
+                Some(s) => temperature_c(s)?,
                 None => 20.0,
             };
             Some(Water::new(IndexModel::Iapws, t).map_err(lib)?)

@@ -5,7 +5,7 @@ use droplet::error::Range;
 use droplet::scatter::geometric::{rainbow_angle_rad, rainbow_incidence_rad};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, list, number_in, table};
+use super::args::{CliError, list, table, temperature_c};
 
 /// The flags of `droplet rainbow-angles` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -65,11 +65,7 @@ pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
         &a.wavelengths_nm,
         Range::open_closed(0.0, f64::MAX),
     )?;
-    let t = number_in(
-        "--temperature-c",
-        &a.temperature_c,
-        Range::closed(-273.15, 1e4),
-    )?;
+    let t = temperature_c(&a.temperature_c)?;
     let orders: Vec<u32> = list("--orders", &a.orders, Range::closed(2.0, 1000.0))?
         .into_iter()
         .map(|p| {

@@ -4,7 +4,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::water::Water;
 
-use super::args::{CliError, WaterModelArg, fmt_num, list, number_in, table};
+use super::args::{CliError, WaterModelArg, fmt_num, list, table, temperature_c};
 
 /// The flags of `droplet water` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -53,11 +53,7 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
         &a.wavelengths_nm,
         Range::open_closed(0.0, f64::MAX),
     )?;
-    let t = number_in(
-        "--temperature-c",
-        &a.temperature_c,
-        Range::closed(-273.15, 1e4),
-    )?;
+    let t = temperature_c(&a.temperature_c)?;
     let water = Water::new(a.model.model(), t).map_err(|e| CliError::from_library(e, FLAGS))?;
     let rows = wl
         .iter()
