@@ -372,6 +372,35 @@ fn the_papers_estimator_runs() {
     let y: Vec<f64> = out.film.to_xyz().iter().map(|c| c[1]).collect();
     assert!(y.iter().all(|v| v.is_finite() && *v >= 0.0));
     assert!(y.iter().any(|&v| v > 0.0));
+    // Darker than the unbiased path tracer under the same light, same seed and pixels. The
+    // pixels that see the planar light past the cloud (no event) are equal in both; where
+    // the cloud scatters, the paper scales the light by (4π)^−s ≤ 1/(4π) ≈ 0.08 and cuts it
+    // at 16 events, and its uncorrected bias (weight 1 on lobe directions, b = 0.3) can at
+    // most add a factor ~1/(1 − b) ≈ 1.4 of paths reaching the light: well below half.
+    let unbiased = render(
+        &scene,
+        &Integrator::Path(PathTracer::default()),
+        &s,
+        &|_| {},
+    )
+    .unwrap();
+    let yu: Vec<f64> = unbiased.film.to_xyz().iter().map(|c| c[1]).collect();
+    let (mut sp, mut su, mut differ) = (0.0, 0.0, 0);
+    for (p, u) in y.iter().zip(&yu) {
+        if p != u {
+            sp += p;
+            su += u;
+            differ += 1;
+        }
+    }
+    println!(
+        "{differ} of {} pixels differ: paper ΣY = {sp:.4e}, unbiased ΣY = {su:.4e}",
+        y.len()
+    );
+    assert!(
+        differ > 0 && sp < 0.5 * su,
+        "paper ΣY {sp} not below half the unbiased {su}"
+    );
     // Its single-scattering counterpart: marching without jitter.
     let march = render(
         &scene,

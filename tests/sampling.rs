@@ -835,6 +835,17 @@ fn cone_quadrature_is_accurate() {
 
 /// A cone of half-angle 2° around the primary bow (Θ ≈ 138°): the importance and the naive
 /// estimators agree with quadrature within 4 standard errors.
+///
+/// Only ~10⁻⁴ of the phase function's samples land in the cone, so plain sampling would need
+/// ~10⁹ samples to see a 1 % error of the pdf there. Instead the random numbers are confined
+/// to the window that maps onto the cone's θ band [c − α, c + α] and azimuth range
+/// |φ| ≤ asin(sin α / sin c) (u₁ between the sampler's CDF at the band's ends, by
+/// `invert_theta` or 1 − cos θ = 2u₁ for the uniform sampler; u₂ within ±φ_max/(2π) around 0):
+/// the estimate is (window probability) × mean of h · weight. ~78 % of the window is inside
+/// the cone, so 10⁶ samples give a relative standard error of 3.5·10⁻⁴ (importance) and
+/// 1.1·10⁻³ (uniform, whose weight 4π p varies), and a pdf 1 % off in the cone (weights 1 %
+/// off, or draws not following the claimed density) is 9–28 σ away; the test requires
+/// the standard error to be below 1 %/4.
 #[test]
 fn bow_cone_is_unbiased() {
     let col = mie_column();
@@ -851,18 +862,58 @@ fn bow_cone_is_unbiased() {
     let h = move |wo: DVec3| f64::from(scattering_angle(centre, wo) < alpha);
     let exact = cone_integral(col, &|t| col.phase(t), c, alpha, 24);
     eprintln!("bow at {:.3}°", c.to_degrees());
-    // p puts only ~10⁻⁴ of its samples in this cone (the uniform sampler puts 3·10⁻⁴), so
-    // the importance estimator gets the larger count.
-    assert_unbiased(
-        "bow cone, importance (3·10⁶)",
-        estimate(mie_sampler(), wi, &h, 3_000_000, 31),
-        exact,
+    let phi_max = (alpha.sin() / c.sin()).asin();
+    let s = mie_sampler();
+    let band = [s.invert_theta(c - alpha), s.invert_theta(c + alpha)];
+    let (mean, se) = estimate_in_window(s, wi, &h, band, phi_max, 1_000_000, 31);
+    assert!(
+        se < 2.5e-3 * mean,
+        "{se} vs {mean}: a 1 % error would be < 4 σ"
     );
     assert_unbiased(
-        "bow cone, uniform (4·10⁶)",
-        estimate(&UniformSphere::new(col), wi, &h, 4_000_000, 32),
+        "bow cone, importance (10⁶ in the window)",
+        (mean, se),
         exact,
     );
+    let cdf = |t: f64| (1.0 - t.cos()) / 2.0;
+    let band = [cdf(c - alpha), cdf(c + alpha)];
+    let uniform = UniformSphere::new(col);
+    let (mean, se) = estimate_in_window(&uniform, wi, &h, band, phi_max, 1_000_000, 32);
+    assert!(
+        se < 2.5e-3 * mean,
+        "{se} vs {mean}: a 1 % error would be < 4 σ"
+    );
+    assert_unbiased("bow cone, uniform (10⁶ in the window)", (mean, se), exact);
+}
+
+/// Mean and standard error of ∫ h · weight over the samples whose u₁ ∈ `band` and
+/// φ = 2π u₂ ∈ [−φ_max, φ_max]: P(window) × the mean over n samples drawn in it.
+fn estimate_in_window(
+    sampler: &dyn DirectionSampler,
+    wi: DVec3,
+    h: &dyn Fn(DVec3) -> f64,
+    band: [f64; 2],
+    phi_max: f64,
+    n: usize,
+    seed: u64,
+) -> (f64, f64) {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let width = phi_max / PI;
+    let prob = (band[1] - band[0]) * width;
+    let (mut s1, mut s2) = (0.0, 0.0);
+    for _ in 0..n {
+        let u1 = band[0] + (band[1] - band[0]) * rng.random::<f64>();
+        let u2 = (width * (rng.random::<f64>() - 0.5)).rem_euclid(1.0);
+        let d = sampler.sample(wi, [u1, u2]).unwrap();
+        let y = h(d.wo) * d.weight * prob;
+        s1 += y;
+        s2 += y * y;
+    }
+    let mean = s1 / n as f64;
+    (
+        mean,
+        ((s2 / n as f64 - mean * mean).max(0.0) / n as f64).sqrt(),
+    )
 }
 
 /// A cone of 1° around the forward direction (the diffraction peak).
