@@ -56,6 +56,13 @@ pub enum Weighting {
     PaperEvents,
     /// The paper's (1/(4π))^s with s the path's length in the medium, on top of f/q.
     PaperLength,
+    /// The paper's (1/(4π))^s with s the number of events, read as the normalisation of a
+    /// droplet function f̃ = 4π p normalised to 4π (∫ f̃ dΩ = 4π): the path carries the
+    /// product of f̃/q = 4π f/q, and (1/(4π))^s turns Π f̃ into Π p, the product of the s
+    /// phase values (for the uniform sampler q = 1/(4π) this is the isotropic phase
+    /// product). With the pdf divided out the estimator is the unbiased one; the weight
+    /// applied here is the product of the two factors, 1 up to rounding.
+    PaperNormalised,
 }
 
 impl Weighting {
@@ -65,9 +72,10 @@ impl Weighting {
             "unbiased" => Ok(Self::Unbiased),
             "events" => Ok(Self::PaperEvents),
             "length" => Ok(Self::PaperLength),
+            "normalised" => Ok(Self::PaperNormalised),
             _ => Err(Error::InvalidInput {
                 name: "weighting",
-                reason: format!("unknown '{s}'; valid: unbiased, events, length"),
+                reason: format!("unknown '{s}'; valid: unbiased, events, length, normalised"),
             }),
         }
     }
@@ -238,6 +246,10 @@ impl PathTracer {
             Weighting::Unbiased => 1.0,
             Weighting::PaperEvents => (4.0 * PI).powi(-(events as i32)),
             Weighting::PaperLength => (4.0 * PI).powf(-length),
+            Weighting::PaperNormalised => {
+                let normalised_to_4pi = (4.0 * PI).powi(events as i32);
+                normalised_to_4pi * (4.0 * PI).powi(-(events as i32))
+            }
         }
     }
 
