@@ -156,8 +156,16 @@ fn histograms_pass_chi_square_against_analytic_buckets() {
 
 /// The Monte Carlo error falls as 1/√N: the RMS relative error of the bucket intensities
 /// (buckets with ≥ 10 expected rays at the smallest N, the same set at every N) at
-/// N = 10⁵, 10⁶, 10⁷ has a log-log slope of −0.5 ± 0.1 (least squares; each RMS averages
-/// ~180 buckets, so its own scatter is ~5%, i.e. ±0.03 in slope).
+/// N = 10⁵, 10⁶, 10⁷ has a log-log slope of −0.5 ± 0.1 (least squares).
+///
+/// Why ±0.1: with three equally spaced points the slope is (y₃ − y₁)/2, y = log₁₀ RMS. The
+/// mean of K ≈ 180 squared standardised errors has relative scatter √(2/K) ≈ 0.105, its
+/// square root half that (0.053), i.e. 0.023 in log₁₀; the slope's scatter is therefore
+/// √2 · 0.023/2 ≈ 0.016, and ±0.1 is ~6 of those. The rest of the band is room for an
+/// error of the expected intensities themselves, which does not shrink with N and flattens
+/// the slope: −0.4 would take an RMS reference error of ~12 % of the statistical error at
+/// N = 10⁵ (r₃² = r₁²/100 + b² with r₃/r₁ = 10^−0.8). The band is not tuned to a measured
+/// slope; a count that fell as 1/N^0.3 (a correlated generator) fails it.
 #[test]
 fn error_falls_as_one_over_sqrt_n() {
     let d = drop(0.0);

@@ -66,6 +66,11 @@ fn geometric_optics_holds_away_from_caustics_and_fails_at_them() {
 /// The forward lobe: for a = 500 µm Fraunhofer diffraction plus refraction is within 6 % of
 /// Mie down to 0°; for a = 10 µm (x = 114) the transition region 3–10°, where diffraction
 /// and transmitted light overlap, is 12 % off (measured 1.122 perp+par).
+///
+/// The 10 % is the file's one definition of "departs" (module docs), used for every model
+/// and window, not a bound fitted to the 1.122: both sides are deterministic quadratures
+/// (no Monte Carlo noise), so the measured 1.122 is reproduced exactly and its margin of
+/// 0.022 above the criterion is real, not a sampling accident.
 #[test]
 fn geometric_forward_lobe_fails_for_small_drops() {
     let g = Geometric::new(10, true, true).unwrap();
