@@ -8,12 +8,16 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::Phase;
-use droplet::volume::path::PathTracer;
+use droplet::volume::path::{PathTracer, SUN_GUIDING};
 use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, MU, SlabIntegrator, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{CliError, PaperArgs, fmt_num, number_in, whole};
+
+/// The sun guiding of a table phase under the sun when `--sun-guiding` is not given
+/// (measured on the 500 µm slab, README).
+const DEFAULT_SUN_GUIDING: f64 = 0.5;
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -75,6 +79,12 @@ pub struct SlabArgs {
     /// thickness): tames the heavy tail the peak gives next-event estimation.
     #[arg(long, allow_hyphen_values = true, value_name = "DEG")]
     truncate_deg: Option<String>,
+    /// Sun-guided sampling: the probability 0 ≤ F < 1 of drawing a camera path's next
+    /// direction from the phase function's forward peak re-centred on the sun (unbiased for
+    /// any F; needs the sun and the path integrator). Default: 0.5 for a table phase under
+    /// the sun, 0 otherwise.
+    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    sun_guiding: Option<String>,
     /// Estimate only the radiance leaving `up` (the top) or `down` (the bottom), one camera
     /// path per sample and nothing else: for timing the estimator.
     #[arg(long, value_name = "SIDE")]
@@ -205,6 +215,23 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         }
     };
     let phase = parse_phase(&a.phase)?;
+    let mut integrator = integrator;
+    if let SlabIntegrator::Path(p) = &mut integrator {
+        p.sun_guiding = match &a.sun_guiding {
+            Some(f) => number_in("--sun-guiding", f, SUN_GUIDING)?,
+            None if matches!(phase, Phase::Table(_))
+                && illumination == Illumination::Collimated =>
+            {
+                DEFAULT_SUN_GUIDING
+            }
+            None => 0.0,
+        };
+    } else if a.sun_guiding.is_some() {
+        return Err(CliError::flag(
+            "--sun-guiding",
+            "guides the path integrator's directions; single scattering has none to guide",
+        ));
+    }
     let truncate = a
         .truncate_deg
         .as_deref()
@@ -222,8 +249,15 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         samples,
         seed,
     };
-    spec.validate()
-        .map_err(|e| CliError::from_library(e, &[("integrator", "--integrator")]))?;
+    spec.validate().map_err(|e| {
+        CliError::from_library(
+            e,
+            &[
+                ("integrator", "--integrator"),
+                ("sun_guiding", "--sun-guiding"),
+            ],
+        )
+    })?;
     if paper && illumination == Illumination::Collimated {
         eprintln!(
             "note: the paper's estimator counts only paths that reach the light; a collimated sun \

@@ -12,6 +12,7 @@
 //! with, and `sample` returns the weight f/pdf with the direction.
 
 pub mod chi2;
+pub mod guided;
 pub mod inverse_cdf;
 pub mod phase_sampler;
 pub mod spectral;

@@ -52,7 +52,7 @@ impl Integrator {
             ),
             Self::Path(p) if *p == PathTracer::default() => "path (unbiased)".into(),
             Self::Path(p) => format!(
-                "path (K = {}, {:?}, next event {}, roulette {}, light bias {}{})",
+                "path (K = {}, {:?}, next event {}, roulette {}, light bias {}{}{})",
                 p.max_events.map_or("∞".to_string(), |k| k.to_string()),
                 p.weighting,
                 p.next_event,
@@ -62,6 +62,11 @@ impl Integrator {
                     ", corrected"
                 } else {
                     ""
+                },
+                if p.sun_guiding > 0.0 {
+                    format!(", sun guiding {}", p.sun_guiding)
+                } else {
+                    String::new()
                 }
             ),
         }

@@ -115,17 +115,26 @@ impl Sun {
     /// from the point): E⊥/Ω inside the disc, 0 outside and for a delta sun.
     #[inline]
     pub fn radiance_toward(&self, toward: DVec3) -> f64 {
-        if self.is_delta() || self.irradiance == 0.0 {
+        if self.irradiance == 0.0 {
             return 0.0;
         }
-        // Inside the cap by the chord, |d − n|² = 4 sin²(θ/2) ≤ 4 sin²(α/2): no cancellation
-        // for small discs, as 1 − cos α would have.
-        let h = (0.5 * self.angular_radius_rad).sin();
-        if (-toward - self.direction).length_squared() <= 4.0 * h * h {
+        if self.in_disc(toward) {
             self.irradiance / self.solid_angle()
         } else {
             0.0
         }
+    }
+
+    /// Whether the sky direction `toward` (unit) lies in the disc (never for a delta sun).
+    #[inline]
+    pub fn in_disc(&self, toward: DVec3) -> bool {
+        if self.is_delta() {
+            return false;
+        }
+        // Inside the cap by the chord, |d − n|² = 4 sin²(θ/2) ≤ 4 sin²(α/2): no cancellation
+        // for small discs, as 1 − cos α would have.
+        let h = (0.5 * self.angular_radius_rad).sin();
+        (-toward - self.direction).length_squared() <= 4.0 * h * h
     }
 }
 

@@ -39,11 +39,14 @@ use std::f64::consts::PI;
 use glam::DVec3;
 use rand::Rng;
 
+use super::light::Sun;
 use super::medium::Ray;
+use super::optics::Phase;
 use super::scene::Scene;
 use super::tracking::{Flight, LaneState, Medium};
 use crate::error::{Error, Range, Result};
 use crate::sampling::DirectionSampler;
+use crate::sampling::guided::PeakLobe;
 use crate::sampling::sphere::Frame;
 
 /// How a path's contribution is weighted.
@@ -91,6 +94,11 @@ pub struct PathTracer {
     /// Weight light-biased directions by the mixture density (unbiased) rather than the
     /// phase function's (the paper).
     pub correct_light_bias: bool,
+    /// Sun-guided sampling ε ∈ [0, 1): at each scattering the next direction is drawn with
+    /// probability ε from the phase function's forward peak re-centred on the sun (plus the
+    /// sun's disc), else from the phase function, and weighted by the mixture density; 0 is
+    /// off. Without a sun in the scene it does nothing. See [`SunGuide`].
+    pub sun_guiding: f64,
 }
 
 impl Default for PathTracer {
@@ -102,6 +110,7 @@ impl Default for PathTracer {
             next_event: true,
             light_bias: 0.0,
             correct_light_bias: true,
+            sun_guiding: 0.0,
         }
     }
 }
@@ -113,6 +122,21 @@ pub const LIGHT_BIAS: Range = Range {
     min_inclusive: true,
     max_inclusive: false,
 };
+
+/// Valid sun-guiding probabilities ε.
+pub const SUN_GUIDING: Range = Range {
+    min: 0.0,
+    max: 1.0,
+    min_inclusive: true,
+    max_inclusive: false,
+};
+
+/// The half-angle θ_c of the forward cone sun-guided sampling draws from, radians (1°). It is
+/// the cone truncation removes by default in the slab comparisons: it holds a rain drop's
+/// diffraction peak and the sun's disc (0.27°) and, beyond it, a 500 µm table falls to a few
+/// sr⁻¹, where phase sampling at the previous event suffices. 0.5° and 2° were measured on
+/// the flagship slab (README): 1° had the smallest variance of the three.
+pub const SUN_GUIDE_CONE_RAD: f64 = 1.0 * PI / 180.0;
 
 /// A path that has scattered this many times ends (reached only by non-absorbing media with
 /// no escape; say so if it matters).
@@ -132,12 +156,13 @@ impl PathTracer {
             next_event: false,
             light_bias,
             correct_light_bias: false,
+            sun_guiding: 0.0,
         };
         p.validate()?;
         Ok(p)
     }
 
-    /// Checks the options: K ≥ 1, b ∈ [0, 1).
+    /// Checks the options: K ≥ 1, b ∈ [0, 1), ε ∈ [0, 1).
     pub fn validate(&self) -> Result<()> {
         if self.max_events == Some(0) {
             return Err(Error::OutOfRange {
@@ -147,6 +172,7 @@ impl PathTracer {
             });
         }
         LIGHT_BIAS.check("light_bias", self.light_bias)?;
+        SUN_GUIDING.check("sun_guiding", self.sun_guiding)?;
         Ok(())
     }
 
@@ -167,6 +193,11 @@ impl PathTracer {
         let mut length = 0.0;
         let bias_target = if self.light_bias > 0.0 {
             lights.bias_target()
+        } else {
+            None
+        };
+        let guide = if self.sun_guiding > 0.0 {
+            lights.sun.as_ref().map(|sun| SunGuide::new(sun, medium))
         } else {
             None
         };
@@ -219,7 +250,9 @@ impl PathTracer {
                         }
                         state.survive(q);
                     }
-                    let Some(wo) = self.scatter(medium, wi, bias_target, rng, &mut state) else {
+                    let Some(wo) =
+                        self.scatter(medium, wi, bias_target, guide.as_ref(), rng, &mut state)
+                    else {
                         return total;
                     };
                     ray = Ray {
@@ -248,6 +281,7 @@ impl PathTracer {
         medium: &Medium<'_, N>,
         wi: DVec3,
         bias_target: Option<DVec3>,
+        guide: Option<&SunGuide<'_, N>>,
         rng: &mut R,
         state: &mut LaneState<N>,
     ) -> Option<DVec3> {
@@ -258,8 +292,13 @@ impl PathTracer {
         };
         let u = [rng.random::<f64>(), rng.random::<f64>()];
         let hero = &medium.optics(0).phase;
+        let eps = self.sun_guiding;
         let (wo, from_phase) = if b > 0.0 && rng.random::<f64>() < b {
             (cosine_lobe(bias_target?, u), None)
+        } else if let Some(g) = guide
+            && rng.random::<f64>() < eps
+        {
+            (g.sample(u)?, None)
         } else {
             let s = hero.sample(wi, u)?;
             (s.wo, Some(s))
@@ -269,6 +308,10 @@ impl PathTracer {
             let q_phase = match (j, from_phase) {
                 (0, Some(s)) => s.pdf,
                 _ => medium.optics(j).phase.pdf(wi, wo),
+            };
+            let q_phase = match guide {
+                Some(g) => (1.0 - eps) * q_phase + eps * g.pdf(j, wo),
+                None => q_phase,
             };
             if b > 0.0 && self.correct_light_bias {
                 (1.0 - b) * q_phase + b * lobe_pdf(wo)
@@ -287,6 +330,66 @@ impl PathTracer {
         });
         state.scale(f, q.map(|v| v / qh));
         Some(wo)
+    }
+}
+
+/// The guided density of sun-guided sampling for each lane (lane j's had it been the hero):
+/// the lane's forward peak within [`SUN_GUIDE_CONE_RAD`] re-centred on the direction toward
+/// the sun (a table's; the whole phase function for Henyey–Greenstein and isotropic), mixed
+/// half and half with the sun's disc, uniform, when the sun has one.
+///
+/// With next-event estimation on, guiding changes only how the indirect path's directions are
+/// drawn; the sun is still counted once, by NEE at each event (an escaping path collects no
+/// sun). Without NEE the disc component makes a path escape into the sun's disc, which is then
+/// how the sun is collected: one estimate either way, so nothing is counted twice.
+pub struct SunGuide<'a, const N: usize> {
+    lobes: [PeakLobe<'a>; N],
+    disc: Option<&'a Sun>,
+}
+
+impl<'a, const N: usize> SunGuide<'a, N> {
+    /// The guide toward `sun` for the lanes of `medium`.
+    pub fn new(sun: &'a Sun, medium: &Medium<'a, N>) -> Self {
+        let axis = -sun.direction();
+        let lobes = std::array::from_fn(|j| {
+            let phase = &medium.optics(j).phase;
+            match phase {
+                Phase::Table(t) | Phase::Uniform(t) => PeakLobe::cone(axis, t, SUN_GUIDE_CONE_RAD)
+                    .unwrap_or_else(|| PeakLobe::whole(axis, phase)),
+                _ => PeakLobe::whole(axis, phase),
+            }
+        });
+        Self {
+            lobes,
+            disc: (!sun.is_delta()).then_some(sun),
+        }
+    }
+
+    /// A direction drawn from the hero's (lane 0's) guided density.
+    #[inline]
+    pub fn sample(&self, u: [f64; 2]) -> Option<DVec3> {
+        match self.disc {
+            Some(sun) if u[0] >= 0.5 => Some(sun.sample_toward([2.0 * u[0] - 1.0, u[1]]).0),
+            Some(_) => self.lobes[0].sample([2.0 * u[0], u[1]]),
+            None => self.lobes[0].sample(u),
+        }
+    }
+
+    /// Lane j's guided density at `wo`, sr⁻¹.
+    #[inline]
+    pub fn pdf(&self, j: usize, wo: DVec3) -> f64 {
+        let lobe = self.lobes[j].pdf(wo);
+        match self.disc {
+            Some(sun) => {
+                let disc = if sun.in_disc(wo) {
+                    1.0 / sun.solid_angle()
+                } else {
+                    0.0
+                };
+                0.5 * (lobe + disc)
+            }
+            None => lobe,
+        }
     }
 }
 

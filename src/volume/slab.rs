@@ -175,6 +175,18 @@ impl SlabSpec {
                         .into(),
                 })
             }
+            SlabIntegrator::Path(p)
+                if p.sun_guiding > 0.0 && self.illumination == Illumination::Diffuse =>
+            {
+                Err(Error::InvalidInput {
+                    name: "sun_guiding",
+                    reason: format!(
+                        "{} guides paths toward the sun, and the diffuse planar light has none; \
+                         use 0 or the collimated sun",
+                        p.sun_guiding
+                    ),
+                })
+            }
             integrator => integrator.validate(),
         }
     }
