@@ -8,6 +8,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::Phase;
+use droplet::volume::estimate::VOV_LIMIT;
 use droplet::volume::path::{PathTracer, SUN_GUIDING};
 use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, MU, SlabIntegrator, SlabSpec};
@@ -119,6 +120,7 @@ struct Output {
     radiance_up: f64,
     radiance_down: f64,
     stderr: droplet::volume::slab::SlabStderr,
+    vov: droplet::volume::slab::SlabStderr,
     samples: u64,
     seconds: f64,
     integrator: String,
@@ -301,11 +303,13 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         let v = serde_json::json!({
             key: e.mean[0],
             "stderr": { key: e.stderr[0] },
+            "vov": { key: e.vov[0] },
             "variance_per_sample": e.variance[0],
             "samples": samples,
             "seconds": seconds,
             "phase": phase.name(),
         });
+        vov_warning(&[(key, e.vov[0])]);
         return Ok(if a.json {
             v.to_string() + "\n"
         } else {
@@ -333,6 +337,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         radiance_up: r.radiance_up,
         radiance_down: r.radiance_down,
         stderr: r.stderr,
+        vov: r.vov,
         samples,
         seconds,
         integrator: a.integrator.clone(),
@@ -340,6 +345,14 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         light: a.light.clone(),
         phase: phase.name(),
     };
+    let v = &r.vov;
+    vov_warning(&[
+        ("reflectance", v.reflectance),
+        ("transmittance", v.transmittance),
+        ("absorbed", v.absorbed),
+        ("radiance_up", v.radiance_up),
+        ("radiance_down", v.radiance_down),
+    ]);
     if a.json {
         return serde_json::to_string(&out)
             .map(|s| s + "\n")
@@ -377,4 +390,16 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         samples as f64 / seconds
     );
     Ok(s)
+}
+
+/// Prints a warning line (stderr) for every estimate whose VOV exceeds MCNP's 0.1.
+fn vov_warning(estimates: &[(&str, f64)]) {
+    for (name, vov) in estimates {
+        if *vov > VOV_LIMIT {
+            eprintln!(
+                "warning: {name}: the relative variance of the variance (VOV) is {vov:.3} > {VOV_LIMIT}: \
+                 the sample is heavy-tailed and its standard error is not to be trusted"
+            );
+        }
+    }
 }

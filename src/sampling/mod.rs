@@ -14,6 +14,7 @@
 pub mod chi2;
 pub mod guided;
 pub mod inverse_cdf;
+pub mod moments;
 pub mod phase_sampler;
 pub mod spectral;
 pub mod sphere;

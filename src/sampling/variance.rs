@@ -17,6 +17,7 @@ use glam::DVec3;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 
+use super::moments::Moments;
 use super::phase_sampler::PhaseSampler;
 use super::spectral::{
     HERO_WAVELENGTHS, HeroSet, VisibleWavelengths, balance_weights, hero_weights,
@@ -40,6 +41,10 @@ pub struct VarianceRow {
     pub reference: f64,
     /// The variance of one sample's contribution.
     pub variance_per_sample: f64,
+    /// The standard error of the estimate, √(variance/n).
+    pub stderr: f64,
+    /// MCNP's relative variance of the variance ([`Moments::vov`](super::moments::Moments::vov)).
+    pub vov: f64,
     /// Wall time per sample, ns (one thread).
     pub ns_per_sample: f64,
     /// 1/(variance × time per sample in s).
@@ -106,11 +111,15 @@ fn reference(col: &TableColumn, f: TestFn) -> f64 {
     total
 }
 
-fn stats(samples: &[f64]) -> (f64, f64) {
+fn stats(samples: &[f64]) -> (f64, f64, f64) {
     let n = samples.len() as f64;
     let mean = samples.iter().sum::<f64>() / n;
     let var = samples.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
-    (mean, var)
+    let mut m = Moments::<1>::empty();
+    for &x in samples {
+        m.push([x]);
+    }
+    (mean, var, m.vov()[0])
 }
 
 fn row(
@@ -120,7 +129,7 @@ fn row(
     reference: f64,
     seconds: f64,
 ) -> VarianceRow {
-    let (estimate, variance) = stats(values);
+    let (estimate, variance, vov) = stats(values);
     let ns = seconds / values.len() as f64 * 1e9;
     VarianceRow {
         function: function.name().into(),
@@ -128,6 +137,8 @@ fn row(
         estimate,
         reference,
         variance_per_sample: variance,
+        stderr: (variance / values.len() as f64).sqrt(),
+        vov,
         ns_per_sample: ns,
         efficiency: 1.0 / (variance * ns * 1e-9),
     }
@@ -253,7 +264,7 @@ pub fn running_errors(table: &DropletTable, samples: usize, seed: u64) -> Result
                 mono(&samplers[mid], f, samples, seed + 10 * fi as u64 + 1).0,
             ),
         ] {
-            let (_, var) = stats(&values);
+            let (_, var, _) = stats(&values);
             let mut curve = Vec::new();
             let mut sum = 0.0;
             let mut next = 10;

@@ -1,12 +1,14 @@
 //! Monte Carlo means with standard errors, in parallel and reproducible: sample i draws from
 //! its own stream [`sample_stream`]`(seed, i)`, samples are summed in fixed chunks, and
 //! the chunks are merged in order (Chan et al.'s pairwise mean and M₂ update), so the result
-//! is bit-identical for any number of threads.
+//! is bit-identical for any number of threads. Each estimate carries MCNP's relative variance
+//! of the variance (VOV) beside its standard error, from streamed third and fourth moments.
 
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 
 use crate::sampling::chi2::sample_stream;
+pub use crate::sampling::moments::{Moments, VOV_LIMIT};
 
 /// Samples per chunk (the unit of parallel work and of progress reports).
 pub const CHUNK: u64 = 2048;
@@ -20,47 +22,11 @@ pub struct Estimate<const M: usize> {
     pub stderr: [f64; M],
     /// The sample variances s².
     pub variance: [f64; M],
+    /// The relative variance of the variance, [`Moments::vov`] (MCNP's VOV; above
+    /// [`VOV_LIMIT`] the standard error is not to be trusted).
+    pub vov: [f64; M],
     /// n.
     pub samples: u64,
-}
-
-#[derive(Clone, Copy)]
-struct Moments<const M: usize> {
-    n: f64,
-    mean: [f64; M],
-    m2: [f64; M],
-}
-
-impl<const M: usize> Moments<M> {
-    fn empty() -> Self {
-        Self {
-            n: 0.0,
-            mean: [0.0; M],
-            m2: [0.0; M],
-        }
-    }
-
-    fn push(&mut self, v: [f64; M]) {
-        self.n += 1.0;
-        for ((x, mean), m2) in v.iter().zip(&mut self.mean).zip(&mut self.m2) {
-            let d = x - *mean;
-            *mean += d / self.n;
-            *m2 += d * (x - *mean);
-        }
-    }
-
-    fn merge(&mut self, o: &Self) {
-        if o.n == 0.0 {
-            return;
-        }
-        let n = self.n + o.n;
-        for k in 0..M {
-            let d = o.mean[k] - self.mean[k];
-            self.mean[k] += d * o.n / n;
-            self.m2[k] += o.m2[k] + d * d * self.n * o.n / n;
-        }
-        self.n = n;
-    }
 }
 
 /// Estimates the means of `f` over `samples` samples drawn from the streams of `seed`;
@@ -92,14 +58,13 @@ where
     for p in &parts {
         all.merge(p);
     }
-    let n = all.n;
-    let variance = all
-        .m2
-        .map(|m2| if n > 1.0 { m2 / (n - 1.0) } else { f64::NAN });
+    let n = all.count() as f64;
+    let variance = all.variance();
     Estimate {
-        mean: all.mean,
+        mean: all.mean(),
         stderr: variance.map(|v| (v / n).sqrt()),
         variance,
+        vov: all.vov(),
         samples,
     }
 }
@@ -120,6 +85,14 @@ mod tests {
         assert!((e.mean[1] - 1.0 / 3.0).abs() < 4.0 * e.stderr[1]);
         // s² has relative standard deviation √((κ − 1)/n) ≈ 0.3 % (κ = 9/5): 2 % is 7σ.
         assert!((e.variance[0] - 1.0 / 12.0).abs() < 0.02 / 12.0);
+    }
+
+    #[test]
+    fn estimates_carry_the_vov() {
+        let e = estimate(10_000, 0, &|_| {}, |r| [r.random::<f64>(), 2.0]);
+        // Uniform: Σd⁴/(Σd²)² = (1/80)/(1/12)²/N = 1.8/N, so VOV = 0.8/N = 8e-5 (±10 %).
+        assert!((e.vov[0] / 8e-5 - 1.0).abs() < 0.1, "{}", e.vov[0]);
+        assert_eq!(e.vov[1], 0.0);
     }
 
     #[test]

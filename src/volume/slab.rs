@@ -95,6 +95,20 @@ pub struct SlabStderr {
 }
 
 /// What a slab experiment measured.
+impl SlabStderr {
+    /// The photon and camera quantities of one [`estimate`] of the slab, in its order
+    /// (R, T, A, lost, L↑, L↓).
+    fn of(v: [f64; 6]) -> Self {
+        Self {
+            reflectance: v[0],
+            transmittance: v[1],
+            absorbed: v[2],
+            radiance_up: v[4],
+            radiance_down: v[5],
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SlabResult {
     /// R, fraction of the incident power.
@@ -111,6 +125,9 @@ pub struct SlabResult {
     pub radiance_down: f64,
     /// Standard errors.
     pub stderr: SlabStderr,
+    /// MCNP's relative variance of the variance of each estimate, same keys as `stderr`
+    /// (above [`VOV_LIMIT`](super::estimate::VOV_LIMIT) its standard error is not to be trusted).
+    pub vov: SlabStderr,
     /// Samples.
     pub samples: u64,
     /// Per-sample variances of the two radiances (for efficiency = 1/(variance × time)).
@@ -341,6 +358,13 @@ impl SlabSpec {
                     radiance_up: 0.0,
                     radiance_down: 0.0,
                 },
+                vov: SlabStderr {
+                    reflectance: 0.0,
+                    transmittance: 0.0,
+                    absorbed: 0.0,
+                    radiance_up: 0.0,
+                    radiance_down: 0.0,
+                },
                 samples: self.samples,
                 variance_per_sample: [0.0; 2],
             });
@@ -359,13 +383,8 @@ impl SlabSpec {
             lost: e.mean[3],
             radiance_up: e.mean[4],
             radiance_down: e.mean[5],
-            stderr: SlabStderr {
-                reflectance: e.stderr[0],
-                transmittance: e.stderr[1],
-                absorbed: e.stderr[2],
-                radiance_up: e.stderr[4],
-                radiance_down: e.stderr[5],
-            },
+            stderr: SlabStderr::of(e.stderr),
+            vov: SlabStderr::of(e.vov),
             samples: self.samples,
             variance_per_sample: [e.variance[4], e.variance[5]],
         })
