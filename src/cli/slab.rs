@@ -16,9 +16,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{CliError, PaperArgs, fmt_num, number_in, whole};
 
-/// The sun guiding of a table phase under the sun when `--sun-guiding` is not given
-/// (measured on the 500 µm slab, README).
-const DEFAULT_SUN_GUIDING: f64 = 0.5;
+/// The sun guiding of a table phase under the sun when `--sun-guiding` is not given. On the
+/// 500 µm slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths) radiance up read, for ε = 0 /
+/// 0.1 / 0.2 / 0.3 relative errors 22 % / 1.7 % / 44 % / 42 % (VOV 0.51 at 0, 0.007 at 0.1);
+/// 0.1 is the best of them, though still 15 % below the truncated estimate
+/// (tests/where_estimators_fail.rs).
+const DEFAULT_SUN_GUIDING: f64 = 0.1;
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -82,7 +85,7 @@ pub struct SlabArgs {
     truncate_deg: Option<String>,
     /// Sun-guided sampling: the probability 0 ≤ F < 1 of drawing a camera path's next
     /// direction from the phase function's forward peak re-centred on the sun (unbiased for
-    /// any F; needs the sun and the path integrator). Default: 0.5 for a table phase under
+    /// any F; needs the sun and the path integrator). Default: 0.1 for a table phase under
     /// the sun, 0 otherwise.
     #[arg(long, allow_hyphen_values = true, value_name = "F")]
     sun_guiding: Option<String>,
