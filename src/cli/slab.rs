@@ -8,12 +8,20 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::Phase;
-use droplet::volume::path::PathTracer;
+use droplet::volume::estimate::VOV_LIMIT;
+use droplet::volume::path::{PathTracer, SUN_GUIDING};
 use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, MU, SlabIntegrator, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{CliError, PaperArgs, SeedArg, number_in, read_table, whole};
+
+/// The sun guiding of a table phase under the sun when `--sun-guiding` is not given. On the
+/// 500 µm slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths) radiance up read, for ε = 0 /
+/// 0.1 / 0.2 / 0.3 relative errors 22 % / 1.7 % / 44 % / 42 % (VOV 0.51 at 0, 0.007 at 0.1);
+/// 0.1 is the best of them, though still 15 % below the truncated estimate
+/// (tests/where_estimators_fail.rs).
+const DEFAULT_SUN_GUIDING: f64 = 0.1;
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -75,6 +83,12 @@ pub struct SlabArgs {
     /// thickness): tames the heavy tail the peak gives next-event estimation.
     #[arg(long, allow_hyphen_values = true, value_name = "DEG")]
     truncate_deg: Option<String>,
+    /// Sun-guided sampling: the probability 0 ≤ F < 1 of drawing a camera path's next
+    /// direction from the phase function's forward peak re-centred on the sun (unbiased for
+    /// any F; needs the sun and the path integrator). Default: 0.1 for a table phase under
+    /// the sun, 0 otherwise.
+    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    sun_guiding: Option<String>,
     /// Estimate only the radiance leaving `up` (the top) or `down` (the bottom), one camera
     /// path per sample and nothing else: for timing the estimator.
     #[arg(long, value_name = "SIDE")]
@@ -103,6 +117,7 @@ struct Output {
     radiance_up: f64,
     radiance_down: f64,
     stderr: droplet::volume::slab::SlabStderr,
+    vov: droplet::volume::slab::SlabStderr,
     samples: u64,
     seconds: f64,
     integrator: String,
@@ -187,6 +202,23 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         }
     };
     let phase = parse_phase(&a.phase)?;
+    let mut integrator = integrator;
+    if let SlabIntegrator::Path(p) = &mut integrator {
+        p.sun_guiding = match &a.sun_guiding {
+            Some(f) => number_in("--sun-guiding", f, SUN_GUIDING)?,
+            None if matches!(phase, Phase::Table(_))
+                && illumination == Illumination::Collimated =>
+            {
+                DEFAULT_SUN_GUIDING
+            }
+            None => 0.0,
+        };
+    } else if a.sun_guiding.is_some() {
+        return Err(CliError::flag(
+            "--sun-guiding",
+            "guides the path integrator's directions; single scattering has none to guide",
+        ));
+    }
     let truncate = a
         .truncate_deg
         .as_deref()
@@ -204,8 +236,15 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         samples,
         seed,
     };
-    spec.validate()
-        .map_err(|e| CliError::from_library(e, &[("integrator", "--integrator")]))?;
+    spec.validate().map_err(|e| {
+        CliError::from_library(
+            e,
+            &[
+                ("integrator", "--integrator"),
+                ("sun_guiding", "--sun-guiding"),
+            ],
+        )
+    })?;
     if paper && illumination == Illumination::Collimated {
         eprintln!(
             "note: the paper's estimator counts only paths that reach the light; a collimated sun \
@@ -249,11 +288,13 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         let v = serde_json::json!({
             key: e.mean[0],
             "stderr": { key: e.stderr[0] },
+            "vov": { key: e.vov[0] },
             "variance_per_sample": e.variance[0],
             "samples": samples,
             "seconds": seconds,
             "phase": phase.name(),
         });
+        vov_warning(&[(key, e.vov[0])]);
         return Ok(if a.json {
             v.to_string() + "\n"
         } else {
@@ -281,6 +322,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         radiance_up: r.radiance_up,
         radiance_down: r.radiance_down,
         stderr: r.stderr,
+        vov: r.vov,
         samples,
         seconds,
         integrator: a.integrator.clone(),
@@ -288,6 +330,14 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         light: a.light.clone(),
         phase: phase.name(),
     };
+    let v = &r.vov;
+    vov_warning(&[
+        ("reflectance", v.reflectance),
+        ("transmittance", v.transmittance),
+        ("absorbed", v.absorbed),
+        ("radiance_up", v.radiance_up),
+        ("radiance_down", v.radiance_down),
+    ]);
     if a.json {
         return serde_json::to_string(&out)
             .map(|s| s + "\n")
@@ -325,4 +375,16 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         samples as f64 / seconds
     );
     Ok(s)
+}
+
+/// Prints a warning line (stderr) for every estimate whose VOV exceeds MCNP's 0.1.
+fn vov_warning(estimates: &[(&str, f64)]) {
+    for (name, vov) in estimates {
+        if *vov > VOV_LIMIT {
+            eprintln!(
+                "warning: {name}: the relative variance of the variance (VOV) is {vov:.3} > {VOV_LIMIT}: \
+                 the sample is heavy-tailed and its standard error is not to be trusted"
+            );
+        }
+    }
 }
