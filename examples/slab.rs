@@ -10,7 +10,14 @@ use droplet::volume::Phase;
 use droplet::volume::slab::SlabSpec;
 
 fn main() -> droplet::Result<()> {
-    let mut spec = SlabSpec::new(0.8, 2.0, Phase::Isotropic, 1.0, 0.5);
+    let mut spec = SlabSpec {
+        albedo: 0.8,
+        optical_depth: 2.0,
+        phase: Phase::Isotropic,
+        mu0: 1.0,
+        view_mu: 0.5,
+        ..SlabSpec::default()
+    };
     spec.samples = 100_000;
     let r = spec.run(&|_| {})?;
     let exact = 0.28616 / std::f64::consts::PI;

@@ -15,7 +15,7 @@ use droplet::sampling::DirectionSampler;
 use droplet::sampling::chi2::{sample_stream, unit_f64};
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::sampling::sphere::{UniformSphere, scattering_angle};
-use droplet::table::mie_water_table;
+use droplet::table::{SunProfile, mie_water_table};
 use glam::DVec3;
 use rand::RngCore;
 
@@ -23,7 +23,7 @@ const SAMPLES: u64 = 200_000;
 const BOW_DEG: (f64, f64) = (135.0, 145.0);
 
 fn main() -> droplet::Result<()> {
-    let table = mie_water_table(10.0, &[550.0], 1e-3, false)?;
+    let table = mie_water_table(10.0, &[550.0], 1e-3, SunProfile::Point)?;
     let column = &table.columns[0];
     println!(
         "table: 10 µm, 550 nm, {} grid points, Q_sca = {:.5}, g = {:.6}",

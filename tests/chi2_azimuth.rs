@@ -22,7 +22,13 @@ const CASES: usize = 4;
 fn mie_sampler() -> &'static PhaseSampler {
     static S: OnceLock<PhaseSampler> = OnceLock::new();
     S.get_or_init(|| {
-        let t = droplet::table::mie_water_table(10.0, &[550.0], 1e-3, false).unwrap();
+        let t = droplet::table::mie_water_table(
+            10.0,
+            &[550.0],
+            1e-3,
+            droplet::table::SunProfile::Point,
+        )
+        .unwrap();
         PhaseSampler::new(&t.columns[0]).unwrap()
     })
 }

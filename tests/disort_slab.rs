@@ -57,7 +57,14 @@ fn droplet_and_adding_doubling_agree_with_disort() {
             nodes: 24,
             modes: if phi == 0.0 { 1 } else { 48 },
         });
-        let mut s = SlabSpec::new(omega, tau, phase.clone(), mu0, mu);
+        let mut s = SlabSpec {
+            albedo: omega,
+            optical_depth: tau,
+            phase: phase.clone(),
+            mu0,
+            view_mu: mu,
+            ..SlabSpec::default()
+        };
         s.azimuth_rad = phi;
         s.samples = 100_000;
         s.seed = 700 + k as u64;

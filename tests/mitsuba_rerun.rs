@@ -63,13 +63,14 @@ fn droplet_now_agrees_with_recorded_mitsuba() {
         };
         // τ = 1000 stands for the half-space in the Mitsuba runs.
         let tau = if tau >= 1000.0 { f64::INFINITY } else { tau };
-        let mut s = SlabSpec::new(
-            omega,
-            tau,
-            phase(c["phase"].as_str().unwrap(), &rain),
+        let mut s = SlabSpec {
+            albedo: omega,
+            optical_depth: tau,
+            phase: phase(c["phase"].as_str().unwrap(), &rain),
             mu0,
-            mu,
-        );
+            view_mu: mu,
+            ..SlabSpec::default()
+        };
         s.integrator = SlabIntegrator::Path(tracer);
         s.samples = 40_000;
         s.seed = 500 + k as u64;

@@ -58,7 +58,8 @@ fn reference(c: &Case, nodes: usize, modes: usize) -> SlabAnswer {
 
 fn mie_small() -> Phase {
     // 0.5 µm water drops at 550 nm: a real table, g ≈ 0.8, forward peak ~10° wide.
-    let t = droplet::table::mie_water_table(0.5, &[550.0], 1e-3, false).unwrap();
+    let t = droplet::table::mie_water_table(0.5, &[550.0], 1e-3, droplet::table::SunProfile::Point)
+        .unwrap();
     Phase::Table(Arc::new(PhaseSampler::new(&t.columns[0]).unwrap()))
 }
 
@@ -162,7 +163,14 @@ fn finite_slabs_match_adding_doubling() {
         let fine = reference(&c, 24, modes);
         let coarse = reference(&c, 16, modes);
         let err = |a: f64, b: f64| 2.0 * (a - b).abs() + 1e-6;
-        let mut s = SlabSpec::new(c.albedo, c.tau, c.phase.clone(), c.mu0, c.mu);
+        let mut s = SlabSpec {
+            albedo: c.albedo,
+            optical_depth: c.tau,
+            phase: c.phase.clone(),
+            mu0: c.mu0,
+            view_mu: c.mu,
+            ..SlabSpec::default()
+        };
         s.azimuth_rad = c.azimuth;
         s.samples = 100_000;
         s.seed = 90 + k as u64;

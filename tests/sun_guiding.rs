@@ -9,7 +9,14 @@ use droplet::volume::path::PathTracer;
 use droplet::volume::slab::{Illumination, SlabIntegrator, SlabSpec};
 
 fn spec(eps: f64, n: u64, seed: u64) -> SlabSpec {
-    let mut s = SlabSpec::new(0.8, 1.0, Phase::hg(0.7).unwrap(), 0.5, 0.9);
+    let mut s = SlabSpec {
+        albedo: 0.8,
+        optical_depth: 1.0,
+        phase: Phase::hg(0.7).unwrap(),
+        mu0: 0.5,
+        view_mu: 0.9,
+        ..SlabSpec::default()
+    };
     s.integrator = SlabIntegrator::Path(PathTracer {
         sun_guiding: eps,
         ..PathTracer::default()

@@ -116,7 +116,14 @@ fn table_sampler_is_pinned() {
 
 #[test]
 fn slab_estimator_is_pinned() {
-    let mut spec = SlabSpec::new(0.9, 1.0, Phase::hg(0.7).unwrap(), 0.5, 0.8);
+    let mut spec = SlabSpec {
+        albedo: 0.9,
+        optical_depth: 1.0,
+        phase: Phase::hg(0.7).unwrap(),
+        mu0: 0.5,
+        view_mu: 0.8,
+        ..SlabSpec::default()
+    };
     spec.samples = 4000;
     spec.seed = 3;
     let r = spec.run(&|_| {}).unwrap();

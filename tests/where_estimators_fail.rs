@@ -15,7 +15,14 @@ use droplet::volume::path::{PathTracer, Weighting};
 use droplet::volume::slab::{Illumination, SlabIntegrator, SlabSpec};
 
 fn spec(albedo: f64, tau: f64, phase: Phase, tracer: PathTracer, n: u64, seed: u64) -> SlabSpec {
-    let mut s = SlabSpec::new(albedo, tau, phase, 0.5, 0.9);
+    let mut s = SlabSpec {
+        albedo,
+        optical_depth: tau,
+        phase,
+        mu0: 0.5,
+        view_mu: 0.9,
+        ..SlabSpec::default()
+    };
     s.integrator = SlabIntegrator::Path(tracer);
     s.samples = n;
     s.seed = seed;
@@ -38,7 +45,9 @@ fn show(name: &str, e: &Estimate<1>) {
 
 /// The 500 µm Mie table at 550 nm with the sun's disc (monodisperse).
 fn rain() -> Phase {
-    let t = droplet::table::mie_water_table(500.0, &[550.0], 1e-3, true).unwrap();
+    let t =
+        droplet::table::mie_water_table(500.0, &[550.0], 1e-3, droplet::table::SunProfile::Uniform)
+            .unwrap();
     Phase::Table(Arc::new(PhaseSampler::new(&t.columns[0]).unwrap()))
 }
 
