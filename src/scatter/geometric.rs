@@ -63,12 +63,16 @@
 //! ```
 
 use std::f64::consts::{FRAC_PI_2, PI};
-use std::sync::OnceLock;
 
 use num_complex::Complex64;
 use rayon::prelude::*;
 
+use super::diffraction::diffraction_mean_cosine;
+pub use super::diffraction::{
+    diffraction_amplitude, diffraction_encircled_energy, diffraction_intensity,
+};
 use crate::error::{Error, Range, Result};
+use crate::quadrature::adaptive::adaptive_gauss_legendre;
 use crate::scatter::model::{Drop, Intensities, ModelEfficiencies, ScatteringModel, check_angles};
 
 /// The largest order P accepted anywhere in this module. Evaluating order p costs O(p) (its
@@ -223,77 +227,6 @@ pub fn branches(n: f64, p: u32, theta_rad: f64) -> Result<Vec<Branch>> {
         })
     });
     Ok(out)
-}
-
-/// Fraunhofer diffraction by the projected disc, per polarisation, in |S|²/x² units:
-///
-/// ```text
-/// |S|²/x² = (x²/4) (2 J₁(xθ)/(xθ))²        (= x²/4 at θ = 0),
-/// ```
-///
-/// the Airy pattern of a disc of radius a (van de Hulst §8.3; formula sheet §2.4). In the
-/// small-angle measure 2πθ dθ it carries π (one projected area) per polarisation, the
-/// encircled part within θ being π(1 − J₀²(xθ) − J₁²(xθ)) (Rayleigh): with the geometric
-/// orders' π this gives Q_ext = 2. Its tail at large θ is that of a sharp-edged disc; the
-/// sphere's own diffraction is much weaker there (Debye p = 0 at 90°, x = 1000, equals the
-/// pure reflection r²/4 to 2·10⁻⁴, §4.4), but the tail carries < 1% of the local intensity
-/// for x ≥ 1000. Returns NaN only for NaN input; x and θ are taken as |x|, |θ|.
-pub fn diffraction_intensity(x: f64, theta_rad: f64) -> f64 {
-    let j = j1_over_z(x.abs() * theta_rad.abs());
-    x * x * j * j
-}
-
-/// The Fraunhofer amplitude S₁ = S₂ = x² J₁(xθ)/(xθ) (real, Bohren & Huffman convention:
-/// S(0) = x²/2, which by the optical theorem Q_ext = 4 Re S(0)/x² is Q_ext = 2).
-pub fn diffraction_amplitude(x: f64, theta_rad: f64) -> f64 {
-    let x = x.abs();
-    let v = x * theta_rad.abs();
-    x * x * j1_over_z(v)
-}
-
-/// The energy of the Fraunhofer pattern inside the cone θ (paraxial measure 2πθ dθ) per
-/// polarisation, in a² units: π(1 − J₀²(xθ) − J₁²(xθ)) (Rayleigh's encircled energy).
-pub fn diffraction_encircled_energy(x: f64, theta_rad: f64) -> f64 {
-    let v = x.abs() * theta_rad.abs();
-    let (j0, j1) = bessel_j01(v);
-    PI * (1.0 - j0 * j0 - j1 * j1)
-}
-
-/// J₁(v)/v, with the series near 0, Amos' J₁ (complex-bessel) in the middle, and the
-/// Hankel asymptotic form where Amos gives up (v ≳ 10⁹).
-fn j1_over_z(v: f64) -> f64 {
-    if v.is_nan() {
-        return f64::NAN;
-    }
-    if v < 1e-4 {
-        let v2 = v * v;
-        return 0.5 * (1.0 - v2 / 8.0 * (1.0 - v2 / 24.0));
-    }
-    bessel_j01(v).1 / v
-}
-
-/// (J₀(v), J₁(v)) for v ≥ 0.
-fn bessel_j01(v: f64) -> (f64, f64) {
-    if v.is_nan() {
-        return (f64::NAN, f64::NAN);
-    }
-    if v == 0.0 {
-        return (1.0, 0.0);
-    }
-    if v.is_infinite() {
-        return (0.0, 0.0);
-    }
-    let z = Complex64::new(v, 0.0);
-    let j0 = complex_bessel::besselj(0.0, z).map(|c| c.re);
-    let j1 = complex_bessel::besselj(1.0, z).map(|c| c.re);
-    match (j0, j1) {
-        (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() => (a, b),
-        _ => {
-            // Leading Hankel asymptotics, relative error O(1/v) < 1e-9 where Amos fails.
-            let amp = (2.0 / (PI * v)).sqrt();
-            (amp * (v - 0.25 * PI).cos(), amp * (v - 0.75 * PI).cos())
-        }
-    }
 }
 
 /// Fresnel coefficients at one incidence angle.
@@ -574,66 +507,10 @@ impl Optics {
     fn integrate_weight(&self, a: f64, b: f64) -> (f64, f64) {
         let f = |t: f64| self.weight(t);
         if self.p < 4 || FRAC_PI_2 - b > 0.25 {
-            return adaptive_gl(&f, a, b);
+            return adaptive_gauss_legendre(&f, a, b, 1e-18);
         }
         integrate_toward_grazing(&f, a, b, 1e-18)
     }
-}
-
-/// 16-point Gauss–Legendre nodes and weights on [−1, 1].
-fn gl16() -> &'static (Vec<f64>, Vec<f64>) {
-    static NODES: OnceLock<(Vec<f64>, Vec<f64>)> = OnceLock::new();
-    NODES.get_or_init(|| {
-        crate::quadrature::gauss_legendre(16).unwrap_or_else(|_| (vec![0.0], vec![2.0]))
-    })
-}
-
-fn gl_panel(f: &impl Fn(f64) -> (f64, f64), a: f64, b: f64) -> (f64, f64) {
-    let (x, w) = gl16();
-    let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-    let mut s = (0.0, 0.0);
-    for (xi, wi) in x.iter().zip(w) {
-        let v = f(c + h * xi);
-        s.0 += wi * v.0;
-        s.1 += wi * v.1;
-    }
-    (s.0 * h, s.1 * h)
-}
-
-/// Adaptive Gauss–Legendre: a panel is accepted when it agrees with its two halves to a
-/// relative 10⁻¹³ or an absolute 10⁻¹⁸ per unit length; depth ≤ 40.
-fn adaptive_gl(f: &impl Fn(f64) -> (f64, f64), a: f64, b: f64) -> (f64, f64) {
-    adaptive_gl_tol(f, a, b, 1e-18)
-}
-
-/// [`adaptive_gl`] with an absolute tolerance `abs_tol` per unit length.
-fn adaptive_gl_tol(f: &impl Fn(f64) -> (f64, f64), a: f64, b: f64, abs_tol: f64) -> (f64, f64) {
-    fn rec(
-        f: &impl Fn(f64) -> (f64, f64),
-        a: f64,
-        b: f64,
-        whole: (f64, f64),
-        depth: u32,
-        abs_tol: f64,
-    ) -> (f64, f64) {
-        let m = 0.5 * (a + b);
-        let l = gl_panel(f, a, m);
-        let r = gl_panel(f, m, b);
-        let sum = (l.0 + r.0, l.1 + r.1);
-        let err = (sum.0 - whole.0).abs().max((sum.1 - whole.1).abs());
-        let scale = sum.0.abs().max(sum.1.abs());
-        if depth == 0 || err <= 1e-13 * scale + abs_tol * (b - a) {
-            return sum;
-        }
-        let lr = rec(f, a, m, l, depth - 1, abs_tol);
-        let rr = rec(f, m, b, r, depth - 1, abs_tol);
-        (lr.0 + rr.0, lr.1 + rr.1)
-    }
-    if b <= a {
-        return (0.0, 0.0);
-    }
-    let whole = gl_panel(f, a, b);
-    rec(f, a, b, whole, 40, abs_tol)
 }
 
 /// Geometric optics of a sphere as a [`ScatteringModel`] (name `geometric`).
@@ -893,15 +770,15 @@ impl Geometric {
         let mut gap = FRAC_PI_2 * 0.5;
         while gap > 1e-13 {
             let hi = FRAC_PI_2 - gap;
-            let a = adaptive_gl(&ga, lo, hi);
-            let u = adaptive_gl(&gu, lo, hi);
+            let a = adaptive_gauss_legendre(&ga, lo, hi, 1e-18);
+            let u = adaptive_gauss_legendre(&gu, lo, hi, 1e-18);
             all = (all.0 + a.0, all.1 + a.1);
             upto = (upto.0 + u.0, upto.1 + u.1);
             lo = hi;
             gap *= 0.5;
         }
-        let a = adaptive_gl(&ga, lo, FRAC_PI_2);
-        let u = adaptive_gl(&gu, lo, FRAC_PI_2);
+        let a = adaptive_gauss_legendre(&ga, lo, FRAC_PI_2, 1e-18);
+        let u = adaptive_gauss_legendre(&gu, lo, FRAC_PI_2, 1e-18);
         all = (all.0 + a.0, all.1 + a.1);
         upto = (upto.0 + u.0, upto.1 + u.1);
         let s = 2.0 * PI;
@@ -928,7 +805,7 @@ impl Geometric {
 }
 
 /// ∫ f over [a, b] ⊂ [0, π/2], split geometrically toward π/2 (where the energy of high
-/// orders concentrates), each piece by [`adaptive_gl`] with absolute tolerance `abs_tol`
+/// orders concentrates), each piece by [`adaptive_gauss_legendre`] with absolute tolerance `abs_tol`
 /// per unit length.
 fn integrate_toward_grazing(
     f: &impl Fn(f64) -> (f64, f64),
@@ -942,14 +819,14 @@ fn integrate_toward_grazing(
     while gap > 1e-13 {
         let hi = FRAC_PI_2 - gap;
         if hi > lo && hi < b {
-            let r = adaptive_gl_tol(f, lo, hi, abs_tol);
+            let r = adaptive_gauss_legendre(f, lo, hi, abs_tol);
             acc.0 += r.0;
             acc.1 += r.1;
             lo = hi;
         }
         gap *= 0.5;
     }
-    let r = adaptive_gl_tol(f, lo, b, abs_tol);
+    let r = adaptive_gauss_legendre(f, lo, b, abs_tol);
     (acc.0 + r.0, acc.1 + r.1)
 }
 
@@ -988,15 +865,6 @@ fn check_edges(edges: &[f64]) -> Result<()> {
         });
     }
     Ok(())
-}
-
-/// The Fraunhofer pattern's mean cosine, 1 − ⟨θ²⟩/2 with ⟨θ²⟩ integrated to θ = π:
-/// 1 − (π²/2)[J₁²(v) − J₀(v)J₂(v)], v = πx (∫₀^V v J₁² dv = (V²/2)(J₁² − J₀J₂)).
-fn diffraction_mean_cosine(x: f64) -> f64 {
-    let v = PI * x;
-    let (j0, j1) = bessel_j01(v);
-    let j2 = 2.0 * j1 / v - j0;
-    (1.0 - 0.5 * PI * PI * (j1 * j1 - j0 * j2)).clamp(-1.0, 1.0)
 }
 
 fn efficiencies_common(model: &Geometric, drop: &Drop) -> Result<ModelEfficiencies> {

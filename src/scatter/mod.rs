@@ -9,10 +9,14 @@
 //!   Fraunhofer diffraction, and the interference variant.
 //! * [`ray_mc`]: the original paper's random ray shooting, counted in buckets of cos θ.
 //! * [`distribution`]: drop-size distributions (normal, lognormal, gamma, Marshall–Palmer),
-//!   their radius quadrature, and any model averaged over them.
+//!   their radius quadrature, and any model averaged over them; [`convergence`]: how many
+//!   radii an average needs.
+//! * [`diffraction`]: Fraunhofer diffraction by the drop's cross-section.
 
 pub mod airy;
+pub mod convergence;
 pub mod debye;
+pub mod diffraction;
 pub mod distribution;
 pub mod geometric;
 pub mod mie;

@@ -1,0 +1,87 @@
+//! Fraunhofer diffraction by a disc of the drop's cross-section: the forward peak that ray
+//! optics adds to its orders (Bohren & Huffman 1983, §4.4; van de Hulst 1957, §8.3), with
+//! J₀, J₁ from Amos' algorithm (complex-bessel) and their Hankel asymptotics beyond it.
+
+use std::f64::consts::PI;
+
+use num_complex::Complex64;
+
+/// Fraunhofer diffraction by the projected disc, per polarisation, in |S|²/x² units:
+///
+/// ```text
+/// |S|²/x² = (x²/4) (2 J₁(xθ)/(xθ))²        (= x²/4 at θ = 0),
+/// ```
+///
+/// the Airy pattern of a disc of radius a (van de Hulst §8.3; formula sheet §2.4). In the
+/// small-angle measure 2πθ dθ it carries π (one projected area) per polarisation, the
+/// encircled part within θ being π(1 − J₀²(xθ) − J₁²(xθ)) (Rayleigh): with the geometric
+/// orders' π this gives Q_ext = 2. Its tail at large θ is that of a sharp-edged disc; the
+/// sphere's own diffraction is much weaker there (Debye p = 0 at 90°, x = 1000, equals the
+/// pure reflection r²/4 to 2·10⁻⁴, §4.4), but the tail carries < 1% of the local intensity
+/// for x ≥ 1000. Returns NaN only for NaN input; x and θ are taken as |x|, |θ|.
+pub fn diffraction_intensity(x: f64, theta_rad: f64) -> f64 {
+    let j = j1_over_z(x.abs() * theta_rad.abs());
+    x * x * j * j
+}
+
+/// The Fraunhofer amplitude S₁ = S₂ = x² J₁(xθ)/(xθ) (real, Bohren & Huffman convention:
+/// S(0) = x²/2, which by the optical theorem Q_ext = 4 Re S(0)/x² is Q_ext = 2).
+pub fn diffraction_amplitude(x: f64, theta_rad: f64) -> f64 {
+    let x = x.abs();
+    let v = x * theta_rad.abs();
+    x * x * j1_over_z(v)
+}
+
+/// The energy of the Fraunhofer pattern inside the cone θ (paraxial measure 2πθ dθ) per
+/// polarisation, in a² units: π(1 − J₀²(xθ) − J₁²(xθ)) (Rayleigh's encircled energy).
+pub fn diffraction_encircled_energy(x: f64, theta_rad: f64) -> f64 {
+    let v = x.abs() * theta_rad.abs();
+    let (j0, j1) = bessel_j01(v);
+    PI * (1.0 - j0 * j0 - j1 * j1)
+}
+
+/// J₁(v)/v, with the series near 0, Amos' J₁ (complex-bessel) in the middle, and the
+/// Hankel asymptotic form where Amos gives up (v ≳ 10⁹).
+fn j1_over_z(v: f64) -> f64 {
+    if v.is_nan() {
+        return f64::NAN;
+    }
+    if v < 1e-4 {
+        let v2 = v * v;
+        return 0.5 * (1.0 - v2 / 8.0 * (1.0 - v2 / 24.0));
+    }
+    bessel_j01(v).1 / v
+}
+
+/// (J₀(v), J₁(v)) for v ≥ 0.
+fn bessel_j01(v: f64) -> (f64, f64) {
+    if v.is_nan() {
+        return (f64::NAN, f64::NAN);
+    }
+    if v == 0.0 {
+        return (1.0, 0.0);
+    }
+    if v.is_infinite() {
+        return (0.0, 0.0);
+    }
+    let z = Complex64::new(v, 0.0);
+    let j0 = complex_bessel::besselj(0.0, z).map(|c| c.re);
+    let j1 = complex_bessel::besselj(1.0, z).map(|c| c.re);
+    match (j0, j1) {
+        (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() => (a, b),
+        _ => {
+            // Leading Hankel asymptotics, relative error O(1/v) < 1e-9 where Amos fails.
+            let amp = (2.0 / (PI * v)).sqrt();
+            (amp * (v - 0.25 * PI).cos(), amp * (v - 0.75 * PI).cos())
+        }
+    }
+}
+
+/// The Fraunhofer pattern's mean cosine, 1 − ⟨θ²⟩/2 with ⟨θ²⟩ integrated to θ = π:
+/// 1 − (π²/2)[J₁²(v) − J₀(v)J₂(v)], v = πx (∫₀^V v J₁² dv = (V²/2)(J₁² − J₀J₂)).
+pub(crate) fn diffraction_mean_cosine(x: f64) -> f64 {
+    let v = PI * x;
+    let (j0, j1) = bessel_j01(v);
+    let j2 = 2.0 * j1 / v - j0;
+    (1.0 - 0.5 * PI * PI * (j1 * j1 - j0 * j2)).clamp(-1.0, 1.0)
+}
