@@ -96,17 +96,8 @@
 //! where the weight is — one at the middle of each of n equal shares of the cross-section
 //! N a² — where the Gauss nodes across ±4σ count as about n/2.3. [`size_average_with_rule`]
 //! with [`RadiusRule::EqualArea`] uses them for the intensities and the Gauss rule for every
-//! efficiency; Mie tables use it. Measured by `droplet radii` (a = 500 µm, 10 % lognormal,
-//! the sun's disc, against 1024 equal-area radii, ∫|Δp̄| dΩ; that reference is itself ~3e-4
-//! from 2048 radii), equal-area against Gauss:
-//!
-//! | radii | 550 nm equal-area | 550 nm Gauss | 400 nm equal-area | 400 nm Gauss |
-//! | --- | --- | --- | --- | --- |
-//! | 16 | 1.3e-3 | 2.0e-3 | 1.4e-3 | 2.4e-3 |
-//! | 32 | 1.1e-3 | 2.0e-3 | 9e-4 | 1.6e-3 |
-//! | 64 | 1.0e-3 | 1.2e-3 | 6e-4 | 1.5e-3 |
-//!
-//! Almost all of it lies outside the bows and the forward peak (at 125–145°: 2–8e-5).
+//! efficiency; Mie tables use it. `droplet radii` measures the two rules against each
+//! other (the README's "Tables" section gives the numbers).
 //!
 //! r_min = [`MIN_RADIUS_UM`] (0.01 µm: a drop smaller than that is not a drop and has
 //! x < 0.2 in the visible) and r_max = the largest radius a [`Drop`] accepts
