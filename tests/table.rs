@@ -162,6 +162,9 @@ fn exports_round_trip() {
             (a.q_ext, a.q_sca, a.albedo, a.g),
             (b.q_ext, b.q_sca, b.albedo, b.g)
         );
+        // The cross-sections the volume integrators read survive CSV too.
+        assert!(a.c_ext_um2.is_some() && a.c_sca_um2.is_some());
+        assert_eq!((a.c_ext_um2, a.c_sca_um2), (b.c_ext_um2, b.c_sca_um2));
         for th in a.theta_rad.iter().chain(&b.theta_rad) {
             assert_eq!(
                 a.phase(*th),
@@ -395,4 +398,34 @@ fn limb_darkened_disc_sharpens_the_bow() {
     // Without the disc: refused, naming the parameter.
     let e = SunProfile::from_flags(false, true).unwrap_err();
     assert!(e.to_string().contains("limb_darkening"), "{e}");
+}
+
+/// A table built from a recipe records it (and the crate version) in JSON and in CSV, and
+/// a file written before provenance existed (the same table without it) still loads, equal
+/// to the table in everything else.
+#[test]
+fn provenance_survives_json_and_csv_and_old_files_load() {
+    let recipe = table::TableRecipe::mono_mie(5.0, &[450.0, 650.0])
+        .with_tolerance(1e-2)
+        .with_sun(SunProfile::Uniform);
+    let t = recipe.build(&|| {}).unwrap();
+    let p = t.provenance.clone().unwrap();
+    assert_eq!(p.recipe, recipe);
+    assert_eq!(p.crate_version, env!("CARGO_PKG_VERSION"));
+    assert_eq!(io::from_json(&io::to_json(&t).unwrap()).unwrap(), t);
+    let csv = io::from_csv(&io::to_csv(&t).unwrap()).unwrap();
+    assert_eq!(csv.provenance, Some(p));
+    let old = DropletTable {
+        provenance: None,
+        ..t.clone()
+    };
+    let text = io::to_json(&old).unwrap();
+    assert!(!text.contains("provenance"));
+    assert_eq!(io::from_json(&text).unwrap(), old);
+    // The file keys of the sun are the two flags, as before.
+    assert!(
+        text.contains(r#""sun_disc":true,"limb_darkening":false"#),
+        "{}",
+        &text[..200]
+    );
 }
