@@ -614,3 +614,21 @@ impl SeedArg {
 pub fn temperature_c(s: &str) -> Result<f64, CliError> {
     number_in("--temperature-c", s, Range::closed(-273.15, 1e4))
 }
+
+/// The Monte Carlo flags of `droplet chi2` and `droplet variance`: samples, seed, JSON.
+#[derive(clap::Args, Debug)]
+pub struct SampleArgs {
+    /// Samples per wavelength (chi2) or per row (variance).
+    #[arg(
+        long,
+        default_value = "1000000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub samples: String,
+    #[command(flatten)]
+    pub seed: SeedArg,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}

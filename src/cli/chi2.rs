@@ -8,7 +8,7 @@ use droplet::sampling::chi2::{Chi2Config, WeightCheck};
 use droplet::sampling::phase_sampler::PhaseSampler;
 use glam::DVec3;
 
-use super::args::{CliError, SeedArg, read_table, whole};
+use super::args::{CliError, SampleArgs, read_table, whole};
 
 /// The flags of `droplet chi2` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -16,19 +16,8 @@ pub struct Chi2Args {
     /// The table to test (.json or .csv, as `droplet table` writes it).
     #[arg(long, value_name = "FILE")]
     table: PathBuf,
-    /// Samples per wavelength.
-    #[arg(
-        long,
-        default_value = "1000000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    samples: String,
     #[command(flatten)]
-    seed: SeedArg,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    run: SampleArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -52,8 +41,8 @@ struct Output {
 
 /// The report and the exit code: 0 when every test passes, 1 when any fails.
 pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
-    let samples = whole("--samples", &a.samples, Range::closed(1.0, 1e10))? as usize;
-    let seed = a.seed.get()?;
+    let samples = whole("--samples", &a.run.samples, Range::closed(1.0, 1e10))? as usize;
+    let seed = a.run.seed.get()?;
     let table = read_table("--table", &a.table)?;
     let samplers = PhaseSampler::for_table(&table).map_err(|e| CliError::flag("--table", e))?;
     // An oblique incident direction, so the frame is exercised away from the poles.
@@ -93,7 +82,7 @@ pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
         pass,
     };
     let code = if pass { 0 } else { 1 };
-    if a.json {
+    if a.run.json {
         let text = serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n";
         return Ok((text, code));
     }

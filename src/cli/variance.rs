@@ -6,7 +6,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::variance::variance_study;
 
-use super::args::{CliError, SeedArg, fmt_num, read_table, table, whole};
+use super::args::{CliError, SampleArgs, fmt_num, read_table, table, whole};
 
 /// The flags of `droplet variance` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -15,19 +15,8 @@ pub struct VarianceArgs {
     /// 380–780 nm every 20 nm, is built first (a few seconds).
     #[arg(long, value_name = "FILE")]
     table: Option<PathBuf>,
-    /// Samples per row.
-    #[arg(
-        long,
-        default_value = "1000000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
-    samples: String,
     #[command(flatten)]
-    seed: SeedArg,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    run: SampleArgs,
 }
 
 #[derive(serde::Serialize)]
@@ -36,8 +25,8 @@ struct Output {
 }
 
 pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
-    let samples = whole("--samples", &a.samples, Range::closed(2.0, 1e9))? as usize;
-    let seed = a.seed.get()?;
+    let samples = whole("--samples", &a.run.samples, Range::closed(2.0, 1e9))? as usize;
+    let seed = a.run.seed.get()?;
     let lib = |e: droplet::Error| CliError::flag("--table", e);
     let t = match &a.table {
         Some(p) => read_table("--table", p)?,
@@ -54,7 +43,7 @@ pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
     };
     let rows = variance_study(&t, samples, seed).map_err(|e| CliError::flag("--samples", e))?;
     let out = Output { rows };
-    if a.json {
+    if a.run.json {
         return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
     }
     let body: Vec<Vec<String>> = out
