@@ -632,3 +632,36 @@ pub struct SampleArgs {
     #[arg(long)]
     pub json: bool,
 }
+
+/// A value as one line of JSON, for `--json`.
+pub fn json_line<T: serde::Serialize>(value: &T) -> Result<String, CliError> {
+    Ok(serde_json::to_string(value).map_err(|e| CliError::flag("--json", e))? + "\n")
+}
+
+/// The wavelengths and the water temperature of `droplet water` and `droplet rainbow-angles`.
+#[derive(clap::Args, Debug)]
+pub struct WaterSpectrumArgs {
+    /// Vacuum wavelengths in nm: a list `400,550,700` or a range `380:780:10` (ends included).
+    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
+    wavelengths_nm: String,
+    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
+    #[arg(
+        long,
+        default_value = "20",
+        allow_hyphen_values = true,
+        value_name = "T"
+    )]
+    temperature_c: String,
+}
+
+impl WaterSpectrumArgs {
+    /// The wavelengths (nm) and the temperature (°C), each checked.
+    pub fn parse(&self) -> Result<(Vec<f64>, f64), CliError> {
+        let wl = list(
+            "--wavelengths-nm",
+            &self.wavelengths_nm,
+            Range::open_closed(0.0, f64::MAX),
+        )?;
+        Ok((wl, temperature_c(&self.temperature_c)?))
+    }
+}

@@ -8,7 +8,7 @@ use droplet::sampling::chi2::{Chi2Config, WeightCheck};
 use droplet::sampling::phase_sampler::PhaseSampler;
 use glam::DVec3;
 
-use super::args::{CliError, SampleArgs, read_table, whole};
+use super::args::{CliError, SampleArgs, json_line, read_table, whole};
 
 /// The flags of `droplet chi2` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -83,7 +83,7 @@ pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
     };
     let code = if pass { 0 } else { 1 };
     if a.run.json {
-        let text = serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n";
+        let text = json_line(&out)?;
         return Ok((text, code));
     }
     let mut text = format!(

@@ -8,7 +8,7 @@ use droplet::scatter::mie::{self, Mie};
 use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 
-use super::args::{CliError, fmt_num, index, list, number_in, table, temperature_c};
+use super::args::{CliError, fmt_num, index, json_line, list, number_in, table, temperature_c};
 
 /// The flags of `droplet mie` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -156,7 +156,7 @@ pub fn run(a: &MieArgs) -> Result<String, CliError> {
         phase_per_sr: phase,
     };
     if a.json {
-        return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
+        return json_line(&out);
     }
     let rows: Vec<Vec<String>> = (0..out.angles_deg.len())
         .map(|i| {

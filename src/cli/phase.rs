@@ -9,7 +9,7 @@ use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::args::{CliError, ModelArgs, index, list, number_in, table, temperature_c};
+use super::args::{CliError, ModelArgs, index, json_line, list, number_in, table, temperature_c};
 
 /// The flags of `droplet phase` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -236,7 +236,7 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
         rows,
     };
     if a.json {
-        return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
+        return json_line(&out);
     }
     let mut text = format!(
         "model {}, radius {} µm; perp = |S1|²/x², par = |S2|²/x² (dσ/dΩ per a²), phase in 1/sr\n",

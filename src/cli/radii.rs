@@ -9,7 +9,7 @@ use droplet::water::{IndexModel, Water};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use super::args::{CliError, list, number_in, whole};
+use super::args::{CliError, json_line, list, number_in, whole};
 
 /// The flags of `droplet radii` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -141,7 +141,7 @@ pub fn run(a: &RadiiArgs) -> Result<String, CliError> {
         rows,
     };
     if a.json {
-        return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
+        return json_line(&out);
     }
     let mut text = format!(
         "{}{} at {wavelength_nm} nm{}: ∫|p̄ − p̄_ref| dΩ against {reference} equal-area \

@@ -5,22 +5,13 @@ use droplet::error::Range;
 use droplet::scatter::geometric::{rainbow_angle_rad, rainbow_incidence_rad};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, list, table, temperature_c};
+use super::args::{CliError, WaterSpectrumArgs, json_line, list, table};
 
 /// The flags of `droplet rainbow-angles` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct RainbowArgs {
-    /// Vacuum wavelengths in nm: a list `400,550,700` or a range `380:780:10` (ends included).
-    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
-    wavelengths_nm: String,
-    /// Water temperature in °C (IAPWS, 0–100).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    temperature_c: String,
+    #[command(flatten)]
+    water: WaterSpectrumArgs,
     /// Orders p (number of chords inside the drop): 2 primary, 3 secondary, up to 1000.
     #[arg(
         long,
@@ -60,12 +51,7 @@ struct Output {
 }
 
 pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
-    let wl = list(
-        "--wavelengths-nm",
-        &a.wavelengths_nm,
-        Range::open_closed(0.0, f64::MAX),
-    )?;
-    let t = temperature_c(&a.temperature_c)?;
+    let (wl, t) = a.water.parse()?;
     let orders: Vec<u32> = list("--orders", &a.orders, Range::closed(2.0, 1000.0))?
         .into_iter()
         .map(|p| {
@@ -109,7 +95,7 @@ pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
         rows,
     };
     if a.json {
-        return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
+        return json_line(&out);
     }
     let mut header = vec!["λ_nm".to_string(), "n".to_string()];
     for p in &orders {

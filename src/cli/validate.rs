@@ -8,7 +8,7 @@ use std::time::Instant;
 use clap::Args;
 use droplet::validate::{self, Options, Section};
 
-use super::args::{CliError, output_dir_exists};
+use super::args::{CliError, json_line, output_dir_exists};
 
 /// The flags of `droplet validate` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -65,7 +65,7 @@ pub fn run(a: &ValidateArgs) -> Result<(String, i32), CliError> {
     eprintln!("validate: report written to {}", report_path.display());
     let code = if report.pass { 0 } else { 1 };
     let text = if a.json {
-        serde_json::to_string(&report).map_err(|e| CliError::flag("--json", e))? + "\n"
+        json_line(&report)?
     } else {
         report.to_table()
     };

@@ -6,7 +6,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::variance::variance_study;
 
-use super::args::{CliError, SampleArgs, fmt_num, read_table, table, whole};
+use super::args::{CliError, SampleArgs, fmt_num, json_line, read_table, table, whole};
 
 /// The flags of `droplet variance` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -44,7 +44,7 @@ pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
     let rows = variance_study(&t, samples, seed).map_err(|e| CliError::flag("--samples", e))?;
     let out = Output { rows };
     if a.run.json {
-        return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
+        return json_line(&out);
     }
     let body: Vec<Vec<String>> = out
         .rows

@@ -1,25 +1,15 @@
 //! `droplet water`: the refractive index of water per wavelength.
 
 use clap::Args;
-use droplet::error::Range;
 use droplet::water::Water;
 
-use super::args::{CliError, WaterModelArg, fmt_num, list, table, temperature_c};
+use super::args::{CliError, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table};
 
 /// The flags of `droplet water` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct WaterArgs {
-    /// Vacuum wavelengths in nm: a list `400,550,700` or a range `380:780:10` (ends included).
-    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
-    wavelengths_nm: String,
-    /// Water temperature in °C.
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    temperature_c: String,
+    #[command(flatten)]
+    water: WaterSpectrumArgs,
     /// Formula for the real part n.
     #[arg(long, value_enum, default_value = "iapws")]
     model: WaterModelArg,
@@ -48,12 +38,7 @@ struct Output {
 }
 
 pub fn run(a: &WaterArgs) -> Result<String, CliError> {
-    let wl = list(
-        "--wavelengths-nm",
-        &a.wavelengths_nm,
-        Range::open_closed(0.0, f64::MAX),
-    )?;
-    let t = temperature_c(&a.temperature_c)?;
+    let (wl, t) = a.water.parse()?;
     let water = Water::new(a.model.model(), t).map_err(|e| CliError::from_library(e, FLAGS))?;
     let rows = wl
         .iter()
@@ -74,7 +59,7 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
         rows,
     };
     if a.json {
-        return Ok(serde_json::to_string(&out).map_err(|e| CliError::flag("--json", e))? + "\n");
+        return json_line(&out);
     }
     let body: Vec<Vec<String>> = out
         .rows
