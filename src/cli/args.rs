@@ -545,14 +545,8 @@ impl WaterModelArg {
 /// Where the refractive index comes from: water (model and temperature) or `--index`.
 #[derive(clap::Args, Debug)]
 pub struct IndexArgs {
-    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    pub temperature_c: String,
+    #[command(flatten)]
+    temperature: TemperatureArg,
     /// Formula for water's real index n.
     #[arg(long, value_enum, default_value = "iapws", value_name = "MODEL")]
     pub water_model: WaterModelArg,
@@ -571,7 +565,7 @@ impl IndexArgs {
             }
             None => droplet::table::IndexSpec::Water {
                 model: self.water_model.model(),
-                temperature_c: temperature_c(&self.temperature_c)?,
+                temperature_c: self.temperature.get()?,
             },
         })
     }
@@ -644,14 +638,8 @@ pub struct WaterSpectrumArgs {
     /// Vacuum wavelengths in nm: a list `400,550,700` or a range `380:780:10` (ends included).
     #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
     wavelengths_nm: String,
-    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    temperature_c: String,
+    #[command(flatten)]
+    temperature: TemperatureArg,
 }
 
 impl WaterSpectrumArgs {
@@ -662,6 +650,26 @@ impl WaterSpectrumArgs {
             &self.wavelengths_nm,
             Range::open_closed(0.0, f64::MAX),
         )?;
-        Ok((wl, temperature_c(&self.temperature_c)?))
+        Ok((wl, self.temperature.get()?))
+    }
+}
+
+/// `--temperature-c`, water's temperature, shared by the commands that use water's index.
+#[derive(clap::Args, Debug)]
+pub struct TemperatureArg {
+    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
+    #[arg(
+        long,
+        default_value = "20",
+        allow_hyphen_values = true,
+        value_name = "T"
+    )]
+    temperature_c: String,
+}
+
+impl TemperatureArg {
+    /// The temperature, °C.
+    pub fn get(&self) -> Result<f64, CliError> {
+        temperature_c(&self.temperature_c)
     }
 }

@@ -8,7 +8,7 @@ use droplet::scatter::mie::{self, Mie};
 use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 
-use super::args::{CliError, fmt_num, index, json_line, list, number_in, table, temperature_c};
+use super::args::{CliError, TemperatureArg, fmt_num, index, json_line, list, number_in, table};
 
 /// The flags of `droplet mie` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -37,14 +37,8 @@ pub struct MieArgs {
         requires = "radius_um"
     )]
     wavelength_nm: Option<String>,
-    /// Water temperature in °C, for water's index (IAPWS, 0–100).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    temperature_c: String,
+    #[command(flatten)]
+    temperature: TemperatureArg,
     /// Scattering angles in degrees, 0 = forward: a list `0,30,90` or a range `0:180:0.1`
     /// (ends included).
     #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
@@ -99,7 +93,7 @@ fn sphere(a: &MieArgs) -> Result<(f64, Complex64), CliError> {
             let m = match given {
                 Some(m) => m,
                 None => {
-                    let t = temperature_c(&a.temperature_c)?;
+                    let t = a.temperature.get()?;
                     Water::new(IndexModel::Iapws, t)
                         .and_then(|w| w.index(l))
                         .map_err(|e| CliError::from_library(e, FLAGS))?
