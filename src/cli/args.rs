@@ -545,14 +545,8 @@ impl WaterModelArg {
 /// Where the refractive index comes from: water (model and temperature) or `--index`.
 #[derive(clap::Args, Debug)]
 pub struct IndexArgs {
-    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
-    pub temperature_c: String,
+    #[command(flatten)]
+    temperature: TemperatureArg,
     /// Formula for water's real index n.
     #[arg(long, value_enum, default_value = "iapws", value_name = "MODEL")]
     pub water_model: WaterModelArg,
@@ -571,7 +565,7 @@ impl IndexArgs {
             }
             None => droplet::table::IndexSpec::Water {
                 model: self.water_model.model(),
-                temperature_c: temperature_c(&self.temperature_c)?,
+                temperature_c: self.temperature.get()?,
             },
         })
     }
@@ -613,4 +607,69 @@ impl SeedArg {
 /// `--temperature-c`: a water temperature in °C (the water models narrow the range).
 pub fn temperature_c(s: &str) -> Result<f64, CliError> {
     number_in("--temperature-c", s, Range::closed(-273.15, 1e4))
+}
+
+/// The Monte Carlo flags of `droplet chi2` and `droplet variance`: samples, seed, JSON.
+#[derive(clap::Args, Debug)]
+pub struct SampleArgs {
+    /// Samples per wavelength (chi2) or per row (variance).
+    #[arg(
+        long,
+        default_value = "1000000",
+        allow_hyphen_values = true,
+        value_name = "N"
+    )]
+    pub samples: String,
+    #[command(flatten)]
+    pub seed: SeedArg,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A value as one line of JSON, for `--json`.
+pub fn json_line<T: serde::Serialize>(value: &T) -> Result<String, CliError> {
+    Ok(serde_json::to_string(value).map_err(|e| CliError::flag("--json", e))? + "\n")
+}
+
+/// The wavelengths and the water temperature of `droplet water` and `droplet rainbow-angles`.
+#[derive(clap::Args, Debug)]
+pub struct WaterSpectrumArgs {
+    /// Vacuum wavelengths in nm: a list `400,550,700` or a range `380:780:10` (ends included).
+    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
+    wavelengths_nm: String,
+    #[command(flatten)]
+    temperature: TemperatureArg,
+}
+
+impl WaterSpectrumArgs {
+    /// The wavelengths (nm) and the temperature (°C), each checked.
+    pub fn parse(&self) -> Result<(Vec<f64>, f64), CliError> {
+        let wl = list(
+            "--wavelengths-nm",
+            &self.wavelengths_nm,
+            Range::open_closed(0.0, f64::MAX),
+        )?;
+        Ok((wl, self.temperature.get()?))
+    }
+}
+
+/// `--temperature-c`, water's temperature, shared by the commands that use water's index.
+#[derive(clap::Args, Debug)]
+pub struct TemperatureArg {
+    /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
+    #[arg(
+        long,
+        default_value = "20",
+        allow_hyphen_values = true,
+        value_name = "T"
+    )]
+    temperature_c: String,
+}
+
+impl TemperatureArg {
+    /// The temperature, °C.
+    pub fn get(&self) -> Result<f64, CliError> {
+        temperature_c(&self.temperature_c)
+    }
 }
