@@ -42,17 +42,17 @@ fn rain() -> Phase {
     Phase::Table(Arc::new(PhaseSampler::new(&t.columns[0]).unwrap()))
 }
 
-/// The exact (untruncated) diffraction peak, 10⁵ paths, radiance up, τ = 2, ω = 1. Measured
-/// (seed 11): truncated at 1° 0.016656 ± 2.0 %, VOV 0.002; exact and unguided 0.009446
-/// ± 2.1 %, VOV 0.003 — 43 % low, and neither the standard error nor the VOV shows it: the
-/// missing light is in paths that reach the peak around the sun by chance, too rare to have
-/// been drawn once. Sun-guided with ε = 0.1: 0.013939 ± 3.3 %, VOV 0.013 (closer, still
-/// 16 % low: guiding does not meet the target); ε = 0.5: 0.010296 ± 8.3 %, VOV 0.157
-/// (flagged: the factor 1/(1 − ε) on every phase-drawn event compounds over a long path).
-/// The truncated answer is itself insensitive to the cone (0.5°/1°/2°: within 0.3 %, 4·10⁵
-/// paths), so the exact estimators are the ones that are off.
+/// The exact (untruncated) diffraction peak, 10⁵ paths, radiance up, τ = 2, ω = 1 (a
+/// cheaper version of the 4·10⁵-path target, monodisperse table). Measured (seed
+/// 11): truncated at 1° 0.016656 ± 2.0 %, VOV 0.002; exact and unguided 0.009446 ± 2.1 %,
+/// VOV 0.003 — 43 % low, and neither the standard error nor the VOV shows it: the missing
+/// light is in paths that reach the peak around the sun by chance, too rare to have been
+/// drawn once. Sun-guided with ε = 0.1: 0.015768 ± 3.4 %, VOV 0.013, within 3σ + 1 % of
+/// the truncated value; ε = 0.5: 0.012068 ± 8.5 %, VOV 0.12 (flagged: the factor 1/(1 − ε)
+/// on every phase-drawn event compounds over a long path). The truncated answer is itself
+/// insensitive to the cone (0.5°/1°/2° within 0.3 % at 4·10⁵ paths on the rain table).
 #[test]
-fn exact_peak_is_low_and_unflagged_guiding_narrows_it() {
+fn exact_peak_is_low_and_unflagged_unless_guided() {
     let n = 100_000;
     let plain = spec(1.0, 2.0, rain(), PathTracer::default(), n, 11);
     let exact = up(&plain, None);
@@ -78,9 +78,9 @@ fn exact_peak_is_low_and_unflagged_guiding_narrows_it() {
     // The failure VOV cannot see: > 20 % low (≫ 3σ) with a VOV under the limit.
     assert!(exact.mean[0] < 0.8 * t && exact.vov[0] < VOV_LIMIT);
     assert!(t - exact.mean[0] > 10.0 * exact.stderr[0].hypot(truncated.stderr[0]));
-    // Guiding at 0.1 closes more than half of the gap, not all of it.
-    assert!(g1.mean[0] - exact.mean[0] > 0.5 * (t - exact.mean[0]));
-    assert!(t - g1.mean[0] > 3.0 * g1.stderr[0].hypot(truncated.stderr[0]) + 0.01 * t);
+    // Guided at 0.1: within 3σ + 1 % of the truncated estimate, error under 5 %, VOV passes.
+    assert!((t - g1.mean[0]).abs() <= 3.0 * g1.stderr[0].hypot(truncated.stderr[0]) + 0.01 * t);
+    assert!(g1.stderr[0] < 0.05 * g1.mean[0] && g1.vov[0] < VOV_LIMIT);
     // Too much guiding is heavy-tailed, and VOV flags it.
     assert!(g5.vov[0] > VOV_LIMIT, "{}", g5.vov[0]);
 }

@@ -17,11 +17,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use super::args::{CliError, PaperArgs, fmt_num, number_in, whole};
 
 /// The sun guiding of a table phase under the sun when `--sun-guiding` is not given. On the
-/// 500 µm slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths) radiance up read, for ε = 0 /
-/// 0.1 / 0.2 / 0.3 relative errors 22 % / 1.7 % / 44 % / 42 % (VOV 0.51 at 0, 0.007 at 0.1);
-/// 0.1 is the best of them, though still 15 % below the truncated estimate
-/// (tests/where_estimators_fail.rs).
-const DEFAULT_SUN_GUIDING: f64 = 0.1;
+/// 500 µm rain slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths each side) ε = 0.05 / 0.1
+/// / 0.2 gave radiance up ± 1.9 / 2.9 / 5.1 % (VOV 0.03 / 0.14 / 0.15) and down ± 0.76 /
+/// 0.72 / 0.65 % (VOV 0.012 / 0.05 / 0.05), against 22 % (VOV 0.5) unguided; 0.05 is the one
+/// whose VOVs both pass, each side within 3σ + 1 % of the truncated estimate. The tail is not
+/// gone: a full run (other streams) read up ± 3.5 % with VOV 0.25, down ± 0.70 %.
+const DEFAULT_SUN_GUIDING: f64 = 0.05;
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -85,7 +86,7 @@ pub struct SlabArgs {
     truncate_deg: Option<String>,
     /// Sun-guided sampling: the probability 0 ≤ F < 1 of drawing a camera path's next
     /// direction from the phase function's forward peak re-centred on the sun (unbiased for
-    /// any F; needs the sun and the path integrator). Default: 0.1 for a table phase under
+    /// any F; needs the sun and the path integrator). Default: 0.05 for a table phase under
     /// the sun, 0 otherwise.
     #[arg(long, allow_hyphen_values = true, value_name = "F")]
     sun_guiding: Option<String>,

@@ -131,11 +131,10 @@ pub const SUN_GUIDING: Range = Range {
     max_inclusive: false,
 };
 
-/// The half-angle θ_c of the forward cone sun-guided sampling draws from, radians (1°). It is
-/// the cone truncation removes by default in the slab comparisons: it holds a rain drop's
-/// diffraction peak and the sun's disc (0.27°) and, beyond it, a 500 µm table falls to a few
-/// sr⁻¹, where phase sampling at the previous event suffices. 0.5° and 2° were measured on
-/// the flagship slab (README): 1° had the smallest variance of the three.
+/// The half-angle θ_c of the forward cone sun-guided sampling draws from, radians (1°): the
+/// cone truncation removes in the slab comparisons. It holds a rain drop's diffraction peak
+/// and the sun's disc (0.27°); beyond it a 500 µm table falls to a few sr⁻¹, where phase
+/// sampling at the previous event suffices. Not tuned (other cones not measured).
 pub const SUN_GUIDE_CONE_RAD: f64 = 1.0 * PI / 180.0;
 
 /// A path that has scattered this many times ends (reached only by non-absorbing media with
@@ -244,7 +243,12 @@ impl PathTracer {
                         );
                     }
                     if self.russian_roulette && events >= ROULETTE_FROM {
-                        let q = state.max_throughput().min(1.0);
+                        let q = match &guide {
+                            // A path heading into the sun's peak has a future worth
+                            // ~β p(wi, sun) per event, not β: survive by that.
+                            Some(g) => (state.max_throughput() * g.future(medium, wi)).min(1.0),
+                            None => state.max_throughput().min(1.0),
+                        };
                         if q.is_nan() || q <= 0.0 || rng.random::<f64>() >= q {
                             return total;
                         }
@@ -363,6 +367,15 @@ impl<'a, const N: usize> SunGuide<'a, N> {
             lobes,
             disc: (!sun.is_delta()).then_some(sun),
         }
+    }
+
+    /// The factor by which Russian roulette raises the survival of a path travelling along
+    /// `wi`: max(1, 4π p_hero(wi, toward the sun)), the next event's sun connection relative
+    /// to an isotropic one. Without it a guided path (small β, its weight spent on reaching
+    /// the peak) is killed just before the events that collect the peak.
+    #[inline]
+    pub fn future(&self, medium: &Medium<'_, N>, wi: DVec3) -> f64 {
+        (4.0 * PI * medium.optics(0).phase.eval(wi, self.lobes[0].axis())).max(1.0)
     }
 
     /// A direction drawn from the hero's (lane 0's) guided density.
