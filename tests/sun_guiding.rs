@@ -85,6 +85,21 @@ fn cli_refuses_bad_guiding_with_exit_2() {
         assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
         assert!(err.contains("--sun-guiding"), "{extra:?}: {err}");
     }
+    for extra in [
+        &["--integrator", "single", "--sun-guiding", "0.2"][..],
+        &["--sun-guiding", "1"],
+        &["--estimator", "paper", "--sun-guiding", "0.1"],
+    ] {
+        let out = Command::new(env!("CARGO_BIN_EXE_droplet"))
+            .args(["render", "--scene", "rainbow", "--out"])
+            .arg(std::env::temp_dir().join("droplet_sun_guiding_refused.png"))
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "render {extra:?}: {err}");
+        assert!(err.contains("--sun-guiding"), "render {extra:?}: {err}");
+    }
     let ok = Command::new(env!("CARGO_BIN_EXE_droplet"))
         .args(base)
         .args(["--sun-guiding", "0.3", "--json"])

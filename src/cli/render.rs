@@ -11,7 +11,7 @@ use droplet::sampling::spectral::VISIBLE_NM;
 use droplet::spectrum::srgb::GamutMapping;
 use droplet::table::TOLERANCE;
 use droplet::volume::grid::DensityGrid;
-use droplet::volume::path::PathTracer;
+use droplet::volume::path::{PathTracer, SUN_GUIDING};
 use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -103,6 +103,12 @@ pub struct RenderArgs {
     /// marching in rain and fog, free flights in the cloud).
     #[arg(long, allow_hyphen_values = true, value_name = "M")]
     march_step: Option<String>,
+    /// Sun-guided sampling for the path integrator: the probability 0 ≤ F < 1 of drawing a
+    /// path's next direction from the drops' forward peak re-centred on the sun (unbiased for
+    /// any F; not with the paper's estimator, whose planar light replaces the sun). Default 0
+    /// (not measured on renders).
+    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    sun_guiding: Option<String>,
     #[command(flatten)]
     paper: PaperArgs,
 }
@@ -182,6 +188,25 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
             ));
         }
     };
+    let mut path = path;
+    if let Some(f) = &a.sun_guiding {
+        let eps = number_in("--sun-guiding", f, SUN_GUIDING)?;
+        match &mut path {
+            Some(_) if paper && eps > 0.0 => {
+                return Err(CliError::flag(
+                    "--sun-guiding",
+                    "the paper's estimator replaces the sun by its planar light: no sun to guide toward",
+                ));
+            }
+            Some(t) => t.sun_guiding = eps,
+            None => {
+                return Err(CliError::flag(
+                    "--sun-guiding",
+                    "guides the path integrator's directions; single scattering has none to guide",
+                ));
+            }
+        }
+    }
     let march_step = a
         .march_step
         .as_deref()
