@@ -3,7 +3,7 @@
 //! tested against), measured in the same run. Reported as ns per evaluation.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use droplet::scatter::airy_function::airy_ai;
+use droplet::special::airy::airy_ai;
 use num_complex::Complex64;
 use std::hint::black_box;
 

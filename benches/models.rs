@@ -10,16 +10,16 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use droplet::scatter::airy::AiryModel;
 use droplet::scatter::debye::Debye;
 use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
-use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::water::{IndexModel, Water};
 
-fn drop() -> Drop {
+fn drop() -> Droplet {
     let m = Water::new(IndexModel::Iapws, 20.0)
         .unwrap()
         .index(550.0)
         .unwrap();
-    Drop::new(500.0, 550.0, m).unwrap()
+    Droplet::new(500.0, 550.0, m).unwrap()
 }
 
 fn models(c: &mut Criterion) {

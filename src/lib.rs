@@ -71,6 +71,39 @@ pub mod volume;
 pub mod water;
 
 pub use error::{Error, Result};
+/// The vector type of directions and positions, re-exported so users need not match versions.
+pub use glam::DVec3;
+/// The complex type of refractive indices and amplitudes, re-exported likewise.
+pub use num_complex::Complex64;
+
+/// The types most programs need, in one import: `use droplet::prelude::*;`.
+///
+/// ```
+/// use droplet::prelude::*;
+///
+/// let m = Water::new(IndexModel::Iapws, 20.0)?.index(550.0)?;
+/// let q = Mie::new().solve(size_parameter(10.0, 550.0), m)?.efficiencies();
+/// assert!((q.q_ext - 2.04).abs() < 0.01);
+/// let slab = SlabSpec { albedo: 0.9, optical_depth: 1.0, samples: 1000, ..SlabSpec::default() };
+/// assert!(slab.run(&|_| {})?.radiance_up > 0.0);
+/// # Ok::<(), droplet::Error>(())
+/// ```
+pub mod prelude {
+    pub use crate::error::{Error, Result};
+    pub use crate::render::{
+        Camera, CloudScene, Film, FogbowScene, RainbowScene, RenderSettings, ToneMap, render,
+    };
+    pub use crate::sampling::phase_sampler::PhaseSampler;
+    pub use crate::sampling::{DirectionSample, DirectionSampler};
+    pub use crate::scatter::distribution::{RadiusRule, SizeDistribution};
+    pub use crate::scatter::mie::Mie;
+    pub use crate::scatter::model::{Droplet, ModelSpec, ScatteringModel};
+    pub use crate::table::{DropletTable, SunProfile, TableColumn, TableRecipe};
+    pub use crate::volume::slab::{SlabResult, SlabSpec};
+    pub use crate::volume::{Integrator, Optics, PathTracer, Phase, SingleScatter};
+    pub use crate::water::{IndexModel, Water};
+    pub use crate::{Complex64, DVec3, size_parameter};
+}
 
 /// The README's Rust code, compiled and run as doctests so that it cannot drift from the API.
 #[cfg(doctest)]

@@ -184,7 +184,7 @@ fn geometric_limit_of_the_envelope() {
 #[test]
 fn airy_agrees_with_debye_for_large_drops_perpendicular() {
     use droplet::scatter::debye::Debye;
-    use droplet::scatter::model::{Drop, ScatteringModel};
+    use droplet::scatter::model::{Droplet, ScatteringModel};
     use num_complex::Complex64;
     for (a, debye_peaks, debye_values, sheet_airy) in [
         (
@@ -200,7 +200,7 @@ fn airy_agrees_with_debye_for_large_drops_perpendicular() {
             [138.361, 138.787, 139.087],
         ),
     ] {
-        let drop = Drop::new(a, 550.0, Complex64::new(N_550, 0.0)).unwrap();
+        let drop = Droplet::new(a, 550.0, Complex64::new(N_550, 0.0)).unwrap();
         let x = drop.x();
         let (lo, hi, step) = (138.2, 141.0, 0.0005);
         let grid: Vec<f64> = (0..=((hi - lo) / step) as usize)
@@ -260,9 +260,9 @@ fn airy_agrees_with_debye_for_large_drops_perpendicular() {
 #[test]
 fn airy_fails_for_small_drops_parallel() {
     use droplet::scatter::debye::Debye;
-    use droplet::scatter::model::{Drop, ScatteringModel};
+    use droplet::scatter::model::{Droplet, ScatteringModel};
     use num_complex::Complex64;
-    let drop = Drop::new(10.0, 550.0, Complex64::new(N_550, 0.0)).unwrap();
+    let drop = Droplet::new(10.0, 550.0, Complex64::new(N_550, 0.0)).unwrap();
     let (lo, hi, step) = (137.0, 160.0, 0.005);
     let grid: Vec<f64> = (0..=((hi - lo) / step) as usize)
         .map(|i| (lo + i as f64 * step).to_radians())

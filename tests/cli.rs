@@ -1234,3 +1234,41 @@ fn ranges_print_as_written_and_mie_takes_both_wavelength_spellings() {
         "{help}"
     );
 }
+
+/// The paper's weight read as a normalisation (`normalised`) is a valid `--paper-weighting`;
+/// an unknown reading is refused with the valid ones listed.
+#[test]
+fn paper_weighting_takes_the_normalised_reading() {
+    let v = json(&[
+        "slab",
+        "--albedo",
+        "0.9",
+        "--optical-depth",
+        "1",
+        "--estimator",
+        "paper",
+        "--paper-weighting",
+        "normalised",
+        "--samples",
+        "2000",
+        "--json",
+    ]);
+    assert!(v["radiance_up"].as_f64().unwrap() > 0.0);
+    let out = droplet(&[
+        "slab",
+        "--albedo",
+        "0.9",
+        "--optical-depth",
+        "1",
+        "--estimator",
+        "paper",
+        "--paper-weighting",
+        "bogus",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--paper-weighting") && err.contains("normalised"),
+        "{err}"
+    );
+}

@@ -8,7 +8,7 @@
 
 use droplet::scatter::debye::{self, Debye, DebyeSeries, MAX_ORDER};
 use droplet::scatter::mie::{Mie, default_terms};
-use droplet::scatter::model::{Drop, ScatteringModel};
+use droplet::scatter::model::{Droplet, ScatteringModel};
 use droplet::{Error, size_parameter};
 use num_complex::Complex64;
 
@@ -656,7 +656,7 @@ fn bad_input_is_an_error() {
         DebyeSeries::with_terms(10.0, m, 3, (1 << 20) + 1).unwrap_err(),
         "n_terms"
     ));
-    let drop = Drop::new(10.0, 550.0, m).unwrap();
+    let drop = Droplet::new(10.0, 550.0, m).unwrap();
     assert!(names(
         d.intensities(&drop, &[4.0]).unwrap_err(),
         "theta_rad"
@@ -671,7 +671,7 @@ fn bad_input_is_an_error() {
 fn scattering_model_interface() {
     let wl = 550.0;
     let m = c(1.333, 0.0);
-    let drop = Drop::new(1000.0 * wl * 1e-3 / (2.0 * std::f64::consts::PI), wl, m).unwrap();
+    let drop = Droplet::new(1000.0 * wl * 1e-3 / (2.0 * std::f64::consts::PI), wl, m).unwrap();
     let model = Debye::new(2).unwrap();
     assert_eq!(model.name(), "debye:2");
     assert_eq!(model.p(), 2);

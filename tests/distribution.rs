@@ -17,7 +17,7 @@ use droplet::scatter::distribution::{
     Convergence, MIN_RADIUS_UM, RAIN_MAX_DIAMETER_MM, RadiusRule, SizeDistribution, phase_change,
     size_average, size_average_converged, size_average_with_rule,
 };
-use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
 use num_complex::Complex64;
 use statrs::function::gamma::{gamma_lr, ln_gamma};
 
@@ -383,7 +383,7 @@ fn equal_area_average_keeps_the_gauss_efficiencies() {
 fn mono_average_equals_the_model() {
     let theta = grid_deg(0.0, 180.0, 5.0);
     let a = 37.5;
-    let drop = Drop::new(a, 550.0, water()).unwrap();
+    let drop = Droplet::new(a, 550.0, water()).unwrap();
     let mono = SizeDistribution::Mono { radius_um: a };
     let debye = Debye::new(2).unwrap();
     for model in [&MieModel as &dyn ScatteringModel, &debye] {
@@ -596,7 +596,7 @@ fn washout_sheet_used_a_three_sigma_gaussian() {
             let r: f64 = 250.0 + 3.0 * sigma * t;
             let weight = w * (-0.5 * (3.0 * t).powi(2)).exp() * r * r;
             let i = debye
-                .intensities(&Drop::new(r, 550.0, water()).unwrap(), &theta)
+                .intensities(&Droplet::new(r, 550.0, water()).unwrap(), &theta)
                 .unwrap();
             for ((s, a), b) in sum.iter_mut().zip(&i.perp).zip(&i.par) {
                 *s += weight * (a + b);

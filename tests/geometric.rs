@@ -9,14 +9,14 @@ use droplet::scatter::geometric::{
     diffraction_amplitude, diffraction_encircled_energy, diffraction_intensity, fold_rad,
     fresnel_r, order_amplitude_factor, rainbow_angle_rad, rainbow_h, rainbow_incidence_rad,
 };
-use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
 use droplet::water::daimon_n;
 use num_complex::Complex64;
 
 /// A drop of size parameter x at 550 nm with index m.
-fn drop_x(x: f64, m: Complex64) -> Drop {
+fn drop_x(x: f64, m: Complex64) -> Droplet {
     let wl = 550.0;
-    Drop::new(x * wl * 1e-3 / (2.0 * PI), wl, m).unwrap()
+    Droplet::new(x * wl * 1e-3 / (2.0 * PI), wl, m).unwrap()
 }
 
 fn real(n: f64) -> Complex64 {
@@ -70,7 +70,7 @@ fn rainbow_angles_match_the_formula_sheet_table() {
 #[test]
 fn each_bow_is_lit_on_its_own_side() {
     let n = daimon_n(550.0, 20.0).unwrap();
-    let drop = Drop::new(500.0, 550.0, real(n)).unwrap();
+    let drop = Droplet::new(500.0, 550.0, real(n)).unwrap();
     let g = Geometric::new(3, GeometricTerms::NONE).unwrap();
     let d = 0.01f64.to_radians();
     let tr2 = rainbow_angle_rad(n, 2).unwrap();
@@ -364,7 +364,7 @@ fn primary_bow_terms_match_debye_with_interference() {
 }
 
 /// Maxima of the coherent p = 2 intensity in [lo, hi] degrees, beyond the caustic window.
-fn p2_maxima(drop: &Drop, lo: f64, hi: f64, perp: bool) -> Vec<f64> {
+fn p2_maxima(drop: &Droplet, lo: f64, hi: f64, perp: bool) -> Vec<f64> {
     let gi = GeometricInterference::new(2, GeometricTerms::NONE).unwrap();
     let n = 8000;
     let th: Vec<f64> = (0..n)
@@ -404,7 +404,7 @@ fn supernumerary_positions_match_debye() {
         (1000.0, 138.787, 139.084, Some((138.787, 138.955))),
     ];
     for (a, m2, m3, par) in cases {
-        let drop = Drop::new(a, 550.0, real(n)).unwrap();
+        let drop = Droplet::new(a, 550.0, real(n)).unwrap();
         let mx = p2_maxima(&drop, 138.0, 144.0, true);
         // The first Airy peak lies inside the caustic window: the first maximum found is
         // the first supernumerary.
@@ -425,7 +425,7 @@ fn supernumerary_positions_match_debye() {
         }
     }
     // Laven's case (x = 1000, n = 1.333): Debye ⊥ 141.048, 142.544; ∥ 140.188, 141.856.
-    let drop = Drop::new(1000.0 * 0.65 / (2.0 * PI), 650.0, real(1.333)).unwrap();
+    let drop = Droplet::new(1000.0 * 0.65 / (2.0 * PI), 650.0, real(1.333)).unwrap();
     let mx = p2_maxima(&drop, 138.0, 144.0, true);
     assert!((mx[0] - 141.048).abs() < 0.05 && (mx[1] - 142.544).abs() < 0.05);
     let mp = p2_maxima(&drop, 138.0, 144.0, false);
@@ -453,7 +453,7 @@ fn parallel_brewster_zero_is_where_geometric_optics_fails() {
         "p = 2 Brewster offset {}",
         th2 - tr2
     );
-    let drop = Drop::new(1000.0, 550.0, real(n)).unwrap();
+    let drop = Droplet::new(1000.0, 550.0, real(n)).unwrap();
     let g = Geometric::new(3, GeometricTerms::NONE).unwrap();
     let (i_perp, i_par) = g.order_intensity(&drop, 3, 110f64.to_radians()).unwrap();
     assert!(i_par / i_perp < 1e-3, "∥/⊥ at 110° = {}", i_par / i_perp);

@@ -12,10 +12,10 @@
 
 use droplet::scatter::debye::Debye;
 use droplet::scatter::geometric::{Geometric, GeometricTerms};
-use droplet::scatter::model::{Drop, ScatteringModel};
+use droplet::scatter::model::{Droplet, ScatteringModel};
 use num_complex::Complex64;
 
-fn ratio(drop: &Drop, p: u32, deg: f64) -> (f64, f64) {
+fn ratio(drop: &Droplet, p: u32, deg: f64) -> (f64, f64) {
     let n = 2001;
     let theta: Vec<f64> = (0..n)
         .map(|i| (deg - 0.5 + i as f64 / (n - 1) as f64).to_radians())
@@ -34,7 +34,7 @@ fn ratio(drop: &Drop, p: u32, deg: f64) -> (f64, f64) {
 /// the bow), within the sheet's range plus 1 %.
 #[test]
 fn geometric_matches_debye_terms_away_from_caustics() {
-    let drop = Drop::new(1000.0, 550.0, Complex64::new(1.334683, 0.0)).unwrap();
+    let drop = Droplet::new(1000.0, 550.0, Complex64::new(1.334683, 0.0)).unwrap();
     assert!((drop.x() - 11424.0).abs() < 1.0);
     type Case<'a> = (u32, &'a [f64], f64, (f64, f64));
     let cases: &[Case] = &[
@@ -58,7 +58,7 @@ fn geometric_matches_debye_terms_away_from_caustics() {
 /// above 100, while ⊥ there still agrees within 2 %.
 #[test]
 fn geometric_fails_at_the_brewster_zero() {
-    let drop = Drop::new(1000.0, 550.0, Complex64::new(1.334683, 0.0)).unwrap();
+    let drop = Droplet::new(1000.0, 550.0, Complex64::new(1.334683, 0.0)).unwrap();
     let (rp, rq) = ratio(&drop, 3, 110.0);
     println!("p = 3, 110°: ⊥ {rp:.4}, ∥ {rq:.1}");
     assert!((rp - 1.0).abs() < 0.02, "⊥ {rp}");

@@ -19,7 +19,7 @@ use std::sync::Arc;
 
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::table::io::read_json;
-use droplet::volume::slab::{SlabIntegrator, SlabSpec};
+use droplet::volume::slab::{Integrator, SlabSpec};
 use droplet::volume::{PathTracer, Phase};
 use serde_json::Value;
 
@@ -71,7 +71,7 @@ fn droplet_now_agrees_with_recorded_mitsuba() {
             view_mu: mu,
             ..SlabSpec::default()
         };
-        s.integrator = SlabIntegrator::Path(tracer);
+        s.integrator = Integrator::Path(tracer);
         s.samples = 40_000;
         s.seed = 500 + k as u64;
         // The rain table's multiple scattering with its diffraction peak truncated at 1°, as

@@ -8,7 +8,7 @@
 use std::f64::consts::PI;
 
 use droplet::scatter::geometric::{Geometric, GeometricTerms};
-use droplet::scatter::model::{Drop, ScatteringModel};
+use droplet::scatter::model::{Droplet, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc, RayMcResult};
 use num_complex::Complex64;
 use statrs::distribution::{ChiSquared, ContinuousCDF};
@@ -20,8 +20,8 @@ const P_ANALYTIC: u32 = 60;
 
 /// a = 100 µm at 550 nm (x = 1142), water-like n = 1.333, with k = 0 or k = 1e-4 (then a
 /// chord through the centre absorbs 1 − exp(−4kx) = 37%).
-fn drop(k: f64) -> Drop {
-    Drop::new(100.0, 550.0, Complex64::new(1.333, k)).unwrap()
+fn drop(k: f64) -> Droplet {
+    Droplet::new(100.0, 550.0, Complex64::new(1.333, k)).unwrap()
 }
 
 /// Expected counts per ray_mc bucket (ascending cos θ) and the expected absorbed fraction,
@@ -32,7 +32,7 @@ struct Expected {
     absorbed: (f64, f64),
 }
 
-fn expected(drop: &Drop, buckets: usize) -> Expected {
+fn expected(drop: &Droplet, buckets: usize) -> Expected {
     let g = Geometric::new(P_ANALYTIC, GeometricTerms::ABSORPTION_ONLY).unwrap();
     // θ edges ascending = cos edges descending.
     let edges: Vec<f64> = (0..=buckets)
@@ -306,7 +306,7 @@ fn bad_input_is_an_error() {
     let e = RayMc::new(10, 0, 0, Polarisation::Perp).unwrap_err();
     assert!(e.to_string().contains("buckets"), "{e}");
     assert!(RayMc::new(u64::MAX, 10, 0, Polarisation::Perp).is_err());
-    let bubble = Drop::new(100.0, 550.0, Complex64::new(0.75, 0.0)).unwrap();
+    let bubble = Droplet::new(100.0, 550.0, Complex64::new(0.75, 0.0)).unwrap();
     let e = RayMc::default().run(&bubble).unwrap_err();
     assert!(e.to_string().contains("m_re"), "{e}");
 }

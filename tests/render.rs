@@ -12,7 +12,7 @@ use droplet::Error;
 use droplet::render::Film;
 use droplet::render::renderer::{Integrator, RenderSettings, render};
 use droplet::render::scene::{
-    CloudScene, ColumnLookup, FogbowScene, RainbowScene, RenderScene, Spectrum, View,
+    CloudScene, ColumnLookup, FogbowScene, RainbowScene, RenderScene, TableSettings, View,
 };
 use droplet::spectrum::solar::AstmG173;
 use droplet::spectrum::xyz::xyz_of;
@@ -22,10 +22,10 @@ use glam::DVec3;
 
 /// Seven columns, 400–700 nm every 50 nm: enough for the bows' order of colours (the
 /// primary's spread of ≈ 1.5° across the visible is resolved), few enough to build fast.
-fn test_spectrum() -> Spectrum {
-    Spectrum {
+fn test_spectrum() -> TableSettings {
+    TableSettings {
         wavelengths_nm: (0..7).map(|i| 400.0 + 50.0 * f64::from(i)).collect(),
-        ..Spectrum::default()
+        ..TableSettings::default()
     }
 }
 
@@ -52,9 +52,9 @@ fn fog_table() -> &'static DropletTable {
 fn cloud_table() -> &'static DropletTable {
     static T: OnceLock<DropletTable> = OnceLock::new();
     T.get_or_init(|| {
-        let spectrum = Spectrum {
+        let spectrum = TableSettings {
             wavelengths_nm: vec![450.0, 550.0, 650.0],
-            ..Spectrum::default()
+            ..TableSettings::default()
         };
         CloudScene::default()
             .drops

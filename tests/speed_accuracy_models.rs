@@ -5,7 +5,7 @@
 use std::sync::OnceLock;
 
 use droplet::scatter::geometric::{Geometric, GeometricTerms};
-use droplet::scatter::model::Drop;
+use droplet::scatter::model::Droplet;
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::speed_accuracy::models::{
     Family, Metric, ModelPoint, ModelStudy, ModelStudyResult, Setting, ciede2000, delta_e76,
@@ -275,7 +275,7 @@ fn ray_histogram_error_falls_with_rays_toward_ray_optics() {
 #[test]
 fn ray_histogram_noise_falls_as_one_over_root_n() {
     let water = Water::new(IndexModel::Iapws, 20.0).unwrap();
-    let drop = Drop::new(500.0, 550.0, water.index(550.0).unwrap()).unwrap();
+    let drop = Droplet::new(500.0, 550.0, water.index(550.0).unwrap()).unwrap();
     let buckets = 1800;
     let exact = |edges_cos: &[f64]| {
         let edges_rad: Vec<f64> = edges_cos.iter().rev().map(|c| c.acos()).collect();

@@ -6,7 +6,7 @@ use std::process::Command;
 use droplet::volume::Phase;
 use droplet::volume::estimate::VOV_LIMIT;
 use droplet::volume::path::PathTracer;
-use droplet::volume::slab::{Illumination, SlabIntegrator, SlabSpec};
+use droplet::volume::slab::{Illumination, Integrator, SlabSpec};
 
 fn spec(eps: f64, n: u64, seed: u64) -> SlabSpec {
     let mut s = SlabSpec {
@@ -17,7 +17,7 @@ fn spec(eps: f64, n: u64, seed: u64) -> SlabSpec {
         view_mu: 0.9,
         ..SlabSpec::default()
     };
-    s.integrator = SlabIntegrator::Path(PathTracer {
+    s.integrator = Integrator::Path(PathTracer {
         sun_guiding: eps,
         ..PathTracer::default()
     });

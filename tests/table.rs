@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
 use droplet::table::{
     self, ColumnSource, DropletTable, IndexSource, MonoSource, SunProfile, TableSpec, io,
 };
@@ -56,7 +56,7 @@ fn columns_are_normalised_and_g_is_mies() {
             c.wavelength_nm,
             c.integral()
         );
-        let drop = Drop::new(
+        let drop = Droplet::new(
             50.0,
             c.wavelength_nm,
             water().index(c.wavelength_nm).unwrap(),
@@ -99,7 +99,7 @@ fn reproduces_the_model_off_grid() {
         let c = &t.columns[0];
         let n = 7 * c.refinement.unwrap().test_points;
         let theta: Vec<f64> = (0..n).map(|k| PI * (k as f64 + 0.37) / n as f64).collect();
-        let drop = Drop::new(radius, 550.0, water().index(550.0).unwrap()).unwrap();
+        let drop = Droplet::new(radius, 550.0, water().index(550.0).unwrap()).unwrap();
         let q = MieModel.efficiencies(&drop).unwrap().q_sca.unwrap();
         let p = MieModel
             .intensities(&drop, &theta)

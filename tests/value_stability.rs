@@ -12,7 +12,7 @@ use droplet::sampling::DirectionSampler;
 use droplet::sampling::chi2::{Chi2Config, sample_stream, unit_f64};
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::sampling::sphere::HenyeyGreenstein;
-use droplet::scatter::model::Drop;
+use droplet::scatter::model::Droplet;
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::table::TableColumn;
 use droplet::volume::grid::CloudSpec;
@@ -42,7 +42,7 @@ fn sample_streams_are_pinned() {
 
 #[test]
 fn ray_mc_is_pinned() {
-    let drop = Drop::new(500.0, 550.0, Complex64::new(1.333, 0.0)).unwrap();
+    let drop = Droplet::new(500.0, 550.0, Complex64::new(1.333, 0.0)).unwrap();
     let r = RayMc::new(20_000, 90, 7, Polarisation::Unpolarised)
         .unwrap()
         .run(&drop)

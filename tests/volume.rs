@@ -13,7 +13,7 @@ use droplet::sampling::DirectionSampler;
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::estimate::estimate;
 use droplet::volume::reference::SemiInfinite;
-use droplet::volume::slab::{Illumination, SlabIntegrator, SlabResult, SlabSpec};
+use droplet::volume::slab::{Illumination, Integrator, SlabResult, SlabSpec};
 use droplet::volume::{
     Environment, Homogeneous, Lights, Optics, PathTracer, Phase, Ray, Scene, SingleScatter, Sun,
     Weighting,
@@ -55,7 +55,7 @@ fn spec(
     phase: Phase,
     mu0: f64,
     mu: f64,
-    integrator: SlabIntegrator,
+    integrator: Integrator,
 ) -> SlabSpec {
     SlabSpec {
         albedo,
@@ -135,7 +135,7 @@ fn single_scattering_matches_the_closed_forms() {
                 phase.clone(),
                 mu0,
                 mu,
-                SlabIntegrator::Single(integrator),
+                Integrator::Single(integrator),
             );
             s.azimuth_rad = phi;
             s.samples = 40_000;
@@ -172,14 +172,14 @@ fn the_path_tracer_cut_at_one_event_is_single_scattering() {
             phase.clone(),
             0.7,
             0.6,
-            SlabIntegrator::Single(SingleScatter::Marching {
+            Integrator::Single(SingleScatter::Marching {
                 step: 0.005,
                 jitter: true,
             }),
         );
         s.azimuth_rad = 2.5;
         let march = run(&s);
-        s.integrator = SlabIntegrator::Path(PathTracer {
+        s.integrator = Integrator::Path(PathTracer {
             max_events: Some(1),
             ..PathTracer::default()
         });
@@ -230,7 +230,7 @@ fn van_de_hulst_table_12() {
                 Phase::Isotropic,
                 m0,
                 mu,
-                SlabIntegrator::Path(PathTracer::default()),
+                Integrator::Path(PathTracer::default()),
             );
             s.samples = 200_000;
             let r = run(&s);
@@ -264,7 +264,7 @@ fn energy_is_conserved() {
             phase,
             0.6,
             0.5,
-            SlabIntegrator::Path(PathTracer {
+            Integrator::Path(PathTracer {
                 russian_roulette: false,
                 ..PathTracer::default()
             }),
@@ -274,7 +274,7 @@ fn energy_is_conserved() {
         // Without roulette every photon's tallies sum to its unit power.
         let sum = r.reflectance + r.transmittance + r.absorbed + r.lost;
         assert!((sum - 1.0).abs() < 1e-9, "R + T + A = {sum}");
-        s.integrator = SlabIntegrator::Path(PathTracer::default());
+        s.integrator = Integrator::Path(PathTracer::default());
         let r = run(&s);
         let sum = r.reflectance + r.transmittance + r.absorbed;
         // The standard error of a sum is at most the sum of the standard errors.
@@ -299,7 +299,7 @@ fn semi_infinite_reflectance_at_normal_incidence() {
             Phase::Isotropic,
             1.0,
             0.5,
-            SlabIntegrator::Path(PathTracer::default()),
+            Integrator::Path(PathTracer::default()),
         );
         s.samples = 100_000;
         let r = run(&s);
@@ -472,7 +472,7 @@ fn the_papers_options_measured() {
         Phase::Isotropic,
         1.0,
         0.5,
-        SlabIntegrator::Path(PathTracer::default()),
+        Integrator::Path(PathTracer::default()),
     );
     s.illumination = Illumination::Diffuse;
     s.samples = 50_000;
@@ -488,8 +488,7 @@ fn the_papers_options_measured() {
     // The cut loses energy, less as K grows; at K = 4 the loss is far beyond the noise.
     let mut last = 0.0;
     for k in [1, 4, 16, 64] {
-        s.integrator =
-            SlabIntegrator::Path(PathTracer::paper(k, Weighting::Unbiased, 0.0).unwrap());
+        s.integrator = Integrator::Path(PathTracer::paper(k, Weighting::Unbiased, 0.0).unwrap());
         let r = run(&s);
         assert!(
             r.radiance_up > last,
@@ -505,9 +504,9 @@ fn the_papers_options_measured() {
         }
     }
     // (1/(4π))^s on top of f/q: a once-scattered path is worth 1/(4π) of itself.
-    s.integrator = SlabIntegrator::Path(PathTracer::paper(1, Weighting::PaperEvents, 0.0).unwrap());
+    s.integrator = Integrator::Path(PathTracer::paper(1, Weighting::PaperEvents, 0.0).unwrap());
     let events = run(&s);
-    s.integrator = SlabIntegrator::Path(PathTracer::paper(1, Weighting::Unbiased, 0.0).unwrap());
+    s.integrator = Integrator::Path(PathTracer::paper(1, Weighting::Unbiased, 0.0).unwrap());
     let plain = run(&s);
     // Zero-order light (the planar light seen directly) is absent from a semi-infinite slab,
     // so the ratio is 1/(4π) to rounding: same seed, same paths.
@@ -557,7 +556,7 @@ fn same_numbers_on_any_thread_count() {
             Phase::hg(0.8).unwrap(),
             0.7,
             0.5,
-            SlabIntegrator::Path(PathTracer::default()),
+            Integrator::Path(PathTracer::default()),
         );
         s.samples = 10_000;
         s
@@ -581,7 +580,7 @@ fn bad_slab_input_is_an_error() {
         Phase::Isotropic,
         1.0,
         0.5,
-        SlabIntegrator::Path(PathTracer::default()),
+        Integrator::Path(PathTracer::default()),
     );
     let bad = [
         SlabSpec {
@@ -609,14 +608,14 @@ fn bad_slab_input_is_an_error() {
             ..ok.clone()
         },
         SlabSpec {
-            integrator: SlabIntegrator::Path(PathTracer {
+            integrator: Integrator::Path(PathTracer {
                 max_events: Some(0),
                 ..PathTracer::default()
             }),
             ..ok.clone()
         },
         SlabSpec {
-            integrator: SlabIntegrator::Single(SingleScatter::Marching {
+            integrator: Integrator::Single(SingleScatter::Marching {
                 step: 0.0,
                 jitter: true,
             }),
@@ -761,7 +760,7 @@ fn a_slab_of_zero_thickness_passes_the_diffuse_light() {
         Phase::Isotropic,
         1.0,
         0.5,
-        SlabIntegrator::Path(PathTracer::default()),
+        Integrator::Path(PathTracer::default()),
     );
     s.illumination = Illumination::Diffuse;
     s.samples = 1000;
@@ -773,7 +772,7 @@ fn a_slab_of_zero_thickness_passes_the_diffuse_light() {
     );
     assert!((r.transmittance - 1.0).abs() < 1e-12);
     // Single scattering gathers the sun only: under the planar light it is refused.
-    s.integrator = SlabIntegrator::Single(SingleScatter::FreeFlight);
+    s.integrator = Integrator::Single(SingleScatter::FreeFlight);
     assert!(s.run(&|_| {}).is_err());
 }
 

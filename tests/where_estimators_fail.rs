@@ -12,7 +12,7 @@ use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::Phase;
 use droplet::volume::estimate::{Estimate, VOV_LIMIT};
 use droplet::volume::path::{PathTracer, Weighting};
-use droplet::volume::slab::{Illumination, SlabIntegrator, SlabSpec};
+use droplet::volume::slab::{Illumination, Integrator, SlabSpec};
 
 fn spec(albedo: f64, tau: f64, phase: Phase, tracer: PathTracer, n: u64, seed: u64) -> SlabSpec {
     let mut s = SlabSpec {
@@ -23,7 +23,7 @@ fn spec(albedo: f64, tau: f64, phase: Phase, tracer: PathTracer, n: u64, seed: u
         view_mu: 0.9,
         ..SlabSpec::default()
     };
-    s.integrator = SlabIntegrator::Path(tracer);
+    s.integrator = Integrator::Path(tracer);
     s.samples = n;
     s.seed = seed;
     s

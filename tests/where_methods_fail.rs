@@ -8,18 +8,18 @@ use droplet::scatter::debye::Debye;
 use droplet::scatter::geometric::{
     Geometric, GeometricInterference, GeometricTerms, rainbow_angle_rad,
 };
-use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use num_complex::Complex64;
 
 const N: f64 = 1.334683;
 
-fn drop(a: f64) -> Drop {
-    Drop::new(a, 550.0, Complex64::new(N, 0.0)).unwrap()
+fn drop(a: f64) -> Droplet {
+    Droplet::new(a, 550.0, Complex64::new(N, 0.0)).unwrap()
 }
 
 /// Solid-angle mean (perp, par) over [lo, hi] degrees.
-fn mean(m: &dyn ScatteringModel, d: &Drop, lo: f64, hi: f64) -> (f64, f64) {
+fn mean(m: &dyn ScatteringModel, d: &Droplet, lo: f64, hi: f64) -> (f64, f64) {
     let n = 2000;
     let th: Vec<f64> = (0..n)
         .map(|i| (lo + (hi - lo) * (i as f64 + 0.5) / n as f64).to_radians())
@@ -32,7 +32,7 @@ fn mean(m: &dyn ScatteringModel, d: &Drop, lo: f64, hi: f64) -> (f64, f64) {
 }
 
 /// (unpolarised, perp, par) ratios of model to Mie over a window.
-fn ratio(m: &dyn ScatteringModel, d: &Drop, lo: f64, hi: f64) -> (f64, f64, f64) {
+fn ratio(m: &dyn ScatteringModel, d: &Droplet, lo: f64, hi: f64) -> (f64, f64, f64) {
     let (mp, mq) = mean(&MieModel, d, lo, hi);
     let (p, q) = mean(m, d, lo, hi);
     ((p + q) / (mp + mq), p / mp, q / mq)
@@ -183,7 +183,7 @@ fn every_model_is_finite_everywhere() {
     ];
     for a in [5.0, 500.0, 2500.0] {
         for k in [0.0, 1e-4] {
-            let d = Drop::new(a, 550.0, Complex64::new(N, k)).unwrap();
+            let d = Droplet::new(a, 550.0, Complex64::new(N, k)).unwrap();
             for m in &models {
                 let i = m.intensities(&d, &theta).unwrap();
                 let bad = i

@@ -396,7 +396,9 @@ pub struct PaperArgs {
     pub max_path: String,
     /// Paper: read the s of its (1/(4π))^s weight as the number of scattering `events` or
     /// as the path `length` (in the scene's length unit: optical depths in a slab, metres in
-    /// a render, where (4π)^−length vanishes); `none` for no such weight.
+    /// a render, where (4π)^−length vanishes), both on top of the f/pdf weights (biased);
+    /// `normalised`: the factor read as the 1/(4π) of a droplet function normalised to 4π,
+    /// which is unbiased; `none` for no such weight.
     #[arg(long, default_value = "events", value_name = "W")]
     pub paper_weighting: String,
     /// Paper: probability 0 ≤ B < 1 of bouncing toward the light, uncorrected.
@@ -415,12 +417,12 @@ impl PaperArgs {
         let k = whole("--max-path", &self.max_path, Range::closed(1.0, 1e9))? as u32;
         let weighting = match self.paper_weighting.as_str() {
             "none" => Weighting::Unbiased,
-            "events" | "length" => Weighting::parse(&self.paper_weighting)
+            "events" | "length" | "normalised" => Weighting::parse(&self.paper_weighting)
                 .map_err(|e| CliError::flag("--paper-weighting", e))?,
             o => {
                 return Err(CliError::flag(
                     "--paper-weighting",
-                    format!("unknown '{o}'; valid: events, length, none"),
+                    format!("unknown '{o}'; valid: events, length, normalised, none"),
                 ));
             }
         };

@@ -114,12 +114,12 @@ fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
 fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     use droplet::scatter::airy::AiryModel;
     use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
-    use droplet::scatter::model::{Drop, MieModel, ScatteringModel};
+    use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
     use droplet::scatter::ray_mc::{Polarisation, RayMc};
 
     let water = Water::new(IndexModel::Iapws, 20.0).map_err(lib)?;
     let wl = 550.0;
-    let drop = Drop::new(500.0, wl, water.index(wl).map_err(lib)?).map_err(lib)?;
+    let drop = Droplet::new(500.0, wl, water.index(wl).map_err(lib)?).map_err(lib)?;
     // Drawn in this order: the smooth geometric curve last, over the oscillating ones.
     type Styled = (Box<dyn ScatteringModel>, (u8, u8, u8), u32);
     let models: Vec<Styled> = vec![

@@ -3,7 +3,7 @@
 use clap::Args;
 use droplet::error::Range;
 use droplet::scatter::mie;
-use droplet::scatter::model::{Drop, ModelSpec, ScatteringModel};
+use droplet::scatter::model::{Droplet, ModelSpec, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
@@ -95,7 +95,7 @@ fn model(a: &PhaseArgs) -> Result<Model, CliError> {
     })
 }
 
-fn row(model: &Model, drop: &Drop, angles: &[f64]) -> Result<Row, CliError> {
+fn row(model: &Model, drop: &Droplet, angles: &[f64]) -> Result<Row, CliError> {
     let x = drop.x();
     match model {
         Model::Analytic(m) => {
@@ -208,7 +208,7 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
                 (None, Some(water)) => water.index(w).map_err(lib)?,
                 (None, None) => unreachable!("either an index or water"),
             };
-            let drop = Drop::new(radius, w, m).map_err(lib)?;
+            let drop = Droplet::new(radius, w, m).map_err(lib)?;
             if !mie::SIZE_PARAMETER.contains(drop.x()) {
                 return Err(CliError::flag(
                     "--radius-um",

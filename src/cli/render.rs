@@ -6,7 +6,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::render::film::{DEFAULT_PERCENTILE, ToneMap};
 use droplet::render::renderer::{Integrator, RenderSettings, SPP, channel_exposure, render};
-use droplet::render::scene::{CloudScene, FogbowScene, RainbowScene, RenderScene, Spectrum};
+use droplet::render::scene::{CloudScene, FogbowScene, RainbowScene, RenderScene, TableSettings};
 use droplet::sampling::spectral::VISIBLE_NM;
 use droplet::spectrum::srgb::GamutMapping;
 use droplet::table::{DropletTable, TOLERANCE};
@@ -161,7 +161,7 @@ struct Plan {
     settings: RenderSettings,
     threads: Option<usize>,
     exposure: Option<f64>,
-    spectrum: Spectrum,
+    spectrum: TableSettings,
     /// `None`: the scene's default; `Some(None)`: no truncation.
     forward_peak_deg: Option<Option<f64>>,
     out: PathBuf,
@@ -235,10 +235,10 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         .as_deref()
         .map(|s| number_in("--exposure", s, Range::open_closed(0.0, 1e300)))
         .transpose()?;
-    let spectrum = Spectrum {
+    let spectrum = TableSettings {
         wavelengths_nm: list("--wavelengths-nm", &a.wavelengths_nm, VISIBLE_NM)?,
         tolerance: number_in("--tolerance", &a.tolerance, TOLERANCE)?,
-        ..Spectrum::default()
+        ..TableSettings::default()
     };
     if spectrum.wavelengths_nm.windows(2).any(|w| w[1] <= w[0]) {
         return Err(CliError::flag(

@@ -11,7 +11,7 @@ use droplet::volume::Phase;
 use droplet::volume::estimate::VOV_LIMIT;
 use droplet::volume::path::{PathTracer, SUN_GUIDING};
 use droplet::volume::single_scatter::SingleScatter;
-use droplet::volume::slab::{Illumination, MU, SlabIntegrator, SlabSpec};
+use droplet::volume::slab::{Illumination, Integrator, MU, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{CliError, PaperArgs, SeedArg, number_in, read_table, whole};
@@ -186,15 +186,15 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
     };
     let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
     let integrator = match a.integrator.as_str() {
-        "single" => SlabIntegrator::Single(match &a.march_step {
+        "single" => Integrator::Single(match &a.march_step {
             Some(s) => SingleScatter::Marching {
                 step: number_in("--march-step", s, Range::open_closed(0.0, f64::MAX))?,
                 jitter: true,
             },
             None => SingleScatter::FreeFlight,
         }),
-        "path" if paper => SlabIntegrator::Path(a.paper.tracer()?),
-        "path" => SlabIntegrator::Path(PathTracer::default()),
+        "path" if paper => Integrator::Path(a.paper.tracer()?),
+        "path" => Integrator::Path(PathTracer::default()),
         o => {
             return Err(CliError::flag(
                 "--integrator",
@@ -204,7 +204,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
     };
     let phase = parse_phase(&a.phase)?;
     let mut integrator = integrator;
-    if let SlabIntegrator::Path(p) = &mut integrator {
+    if let Integrator::Path(p) = &mut integrator {
         p.sun_guiding = match &a.sun_guiding {
             Some(f) => number_in("--sun-guiding", f, SUN_GUIDING)?,
             None if matches!(phase, Phase::Table(_))

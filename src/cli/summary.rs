@@ -19,7 +19,7 @@ use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::spectrum::srgb::GamutMapping;
 use droplet::table::DropletTable;
 use droplet::volume::reference::SemiInfinite;
-use droplet::volume::slab::{SlabIntegrator, SlabSpec};
+use droplet::volume::slab::SlabSpec;
 use droplet::volume::{PathTracer, Phase};
 use glam::DVec3;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -238,7 +238,7 @@ pub fn run() -> Result<String, CliError> {
         .ok_or_else(|| CliError::flag("main job", "empty table"))?;
     let phase = Phase::Table(std::sync::Arc::new(PhaseSampler::new(col).map_err(lib)?));
     let mut s = slab(1.0, 1.0, phase, 0.6);
-    s.integrator = SlabIntegrator::Path(PathTracer {
+    s.integrator = Integrator::Path(PathTracer {
         russian_roulette: false,
         ..PathTracer::default()
     });

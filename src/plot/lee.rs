@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Range, Result};
 use crate::scatter::distribution::{SizeDistribution, size_average};
-use crate::scatter::model::{Drop, MieModel, ScatteringModel};
+use crate::scatter::model::{Droplet, MieModel, ScatteringModel};
 use crate::spectrum::cie::cmf;
 use crate::spectrum::solar::AstmG173;
 use crate::spectrum::srgb::{GamutMapping, xyz_to_srgb};
@@ -121,7 +121,7 @@ pub fn lee_image(spec: &LeeSpec, water: &Water) -> Result<LeeImage> {
                 let m = indices[k];
                 let intensity: Vec<f64> = match spec.spread {
                     None => {
-                        let drop = Drop::new(r, l, m)?;
+                        let drop = Droplet::new(r, l, m)?;
                         MieModel
                             .intensities(&drop, &theta)?
                             .unpolarised()

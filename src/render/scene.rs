@@ -320,7 +320,7 @@ pub struct Drops {
 
 /// The table of a scene: wavelengths, tolerance, lookup.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Spectrum {
+pub struct TableSettings {
     /// Table columns, nm, ascending. Default 380–780 nm every 20 nm.
     pub wavelengths_nm: Vec<f64>,
     /// ∫|p − p̂| dΩ per column. Default 10⁻³ (see the [module docs](self) for why not 10⁻²).
@@ -329,7 +329,7 @@ pub struct Spectrum {
     pub lookup: ColumnLookup,
 }
 
-impl Default for Spectrum {
+impl Default for TableSettings {
     fn default() -> Self {
         Self {
             wavelengths_nm: (0..=20).map(|i| 380.0 + 20.0 * f64::from(i)).collect(),
@@ -360,7 +360,7 @@ impl Drops {
 
     /// What the table of these drops is made of: Lorenz–Mie, water (IAPWS, 20 °C), the
     /// sun's uniform disc, at the spectrum's wavelengths and tolerance.
-    pub fn recipe(&self, spectrum: &Spectrum) -> TableRecipe {
+    pub fn recipe(&self, spectrum: &TableSettings) -> TableRecipe {
         let distribution = match self.lognormal_spread {
             None => SizeDistribution::Mono {
                 radius_um: self.radius_um,
@@ -376,7 +376,11 @@ impl Drops {
     }
 
     /// The table of [`recipe`](Self::recipe); `done` is called once per finished wavelength.
-    pub fn table(&self, spectrum: &Spectrum, done: &(dyn Fn() + Sync)) -> Result<DropletTable> {
+    pub fn table(
+        &self,
+        spectrum: &TableSettings,
+        done: &(dyn Fn() + Sync),
+    ) -> Result<DropletTable> {
         self.recipe(spectrum).build(done)
     }
 }
@@ -529,7 +533,7 @@ impl Curtain {
 /// * a sky of 2·10⁻³ sr⁻¹ (relative to E⊥ = 1; a white sunlit Lambertian surface has
 ///   1/π = 0.32): the dark rain cloud behind the rain, below the primary bow's ≈ 0.01 and
 ///   above the dark band's ≈ 3·10⁻⁴ of scattered light, as where real rainbows are seen;
-/// * the [`Curtain`]'s default framing (sun at 10°) and the [`Spectrum`]'s default table.
+/// * the [`Curtain`]'s default framing (sun at 10°) and the [`TableSettings`]'s default table.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RainbowScene {
     /// The geometry, the sun, the camera and the sky.
@@ -537,7 +541,7 @@ pub struct RainbowScene {
     /// The drops.
     pub drops: Drops,
     /// The table.
-    pub spectrum: Spectrum,
+    pub spectrum: TableSettings,
 }
 
 impl Default for RainbowScene {
@@ -551,7 +555,7 @@ impl Default for RainbowScene {
                 number_density_per_m3: 1000.0,
                 forward_peak_deg: Some(2.0),
             },
-            spectrum: Spectrum::default(),
+            spectrum: TableSettings::default(),
         }
     }
 }
@@ -593,7 +597,7 @@ pub struct FogbowScene {
     /// The drops.
     pub drops: Drops,
     /// The table.
-    pub spectrum: Spectrum,
+    pub spectrum: TableSettings,
 }
 
 impl Default for FogbowScene {
@@ -612,7 +616,7 @@ impl Default for FogbowScene {
                 number_density_per_m3: 1e7,
                 forward_peak_deg: Some(5.0),
             },
-            spectrum: Spectrum::default(),
+            spectrum: TableSettings::default(),
         }
     }
 }
@@ -662,7 +666,7 @@ pub struct CloudScene {
     /// The drops (`number_density_per_m3` where the grid is 1).
     pub drops: Drops,
     /// The table.
-    pub spectrum: Spectrum,
+    pub spectrum: TableSettings,
     /// The sun's elevation above the horizon, degrees, in (−90, 90).
     pub sun_elevation_deg: f64,
     /// The sun's azimuth from the camera's look direction, degrees, positive to the right:
@@ -696,7 +700,7 @@ impl Default for CloudScene {
                 number_density_per_m3: 3e7,
                 forward_peak_deg: Some(5.0),
             },
-            spectrum: Spectrum::default(),
+            spectrum: TableSettings::default(),
             sun_elevation_deg: 30.0,
             sun_azimuth_deg: -100.0,
             sky_radiance: 3e-4,

@@ -30,8 +30,8 @@ use crate::error::Result;
 pub use super::geometric::rainbow_h as wavefront_h;
 
 /// Ai(z) for real z, 0 where it underflows (deep in the shadow): the fast Taylor-node
-/// evaluation of [`airy_function`](super::airy_function).
-pub use super::airy_function::airy_ai;
+/// evaluation of [`special::airy`](crate::special::airy).
+pub use crate::special::airy::airy_ai;
 
 /// The Fresnel amplitude factors (ε⊥, ε∥) of order p ≥ 2 at the rainbow ray, where
 /// n cos θ_t = p cos θ_i (formula sheet §2.3).
@@ -162,7 +162,7 @@ impl AiryModel {
     }
 
     /// Orders 2 and 3 at Θ: Airy, blended into geometric optics on the far lit side.
-    fn bow_orders(&self, drop: &super::model::Drop, theta_rad: f64) -> Result<(f64, f64)> {
+    fn bow_orders(&self, drop: &super::model::Droplet, theta_rad: f64) -> Result<(f64, f64)> {
         let x = drop.x();
         let n = drop.m().re;
         let mut perp = 0.0;
@@ -209,7 +209,7 @@ impl super::model::ScatteringModel for AiryModel {
 
     fn intensities(
         &self,
-        drop: &super::model::Drop,
+        drop: &super::model::Droplet,
         theta_rad: &[f64],
     ) -> Result<super::model::Intensities> {
         super::model::check_angles(theta_rad)?;
@@ -232,7 +232,10 @@ impl super::model::ScatteringModel for AiryModel {
         Ok(out)
     }
 
-    fn efficiencies(&self, drop: &super::model::Drop) -> Result<super::model::ModelEfficiencies> {
+    fn efficiencies(
+        &self,
+        drop: &super::model::Droplet,
+    ) -> Result<super::model::ModelEfficiencies> {
         // Airy redistributes the light of orders 2 and 3 in angle but carries the same energy
         // as their geometric rays, so the totals are geometric optics'.
         super::model::ScatteringModel::efficiencies(&self.geometric, drop)

@@ -116,7 +116,9 @@ use num_complex::Complex64;
 
 use crate::error::{Error, Range, Result};
 use crate::scatter::mie::{amplitude_sums, check_domain, log_derivative};
-use crate::scatter::model::{Drop, Intensities, ModelEfficiencies, ScatteringModel, check_angles};
+use crate::scatter::model::{
+    Droplet, Intensities, ModelEfficiencies, ScatteringModel, check_angles,
+};
 
 /// The highest order p accepted.
 pub const MAX_ORDER: u32 = 1000;
@@ -522,7 +524,7 @@ impl ScatteringModel for Debye {
         format!("debye:{}", self.p)
     }
 
-    fn intensities(&self, drop: &Drop, theta_rad: &[f64]) -> Result<Intensities> {
+    fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         let x = drop.x();
         let (s1, s2) = self.amplitudes(x, drop.m(), theta_rad)?;
         let x2 = x * x;
@@ -532,7 +534,7 @@ impl ScatteringModel for Debye {
         })
     }
 
-    fn efficiencies(&self, drop: &Drop) -> Result<ModelEfficiencies> {
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         Ok(ModelEfficiencies {
             q_sca: Some(self.q_sca(drop.x(), drop.m())?),
             ..ModelEfficiencies::default()

@@ -100,7 +100,7 @@
 //! other (the README's "Tables" section gives the numbers).
 //!
 //! r_min = [`MIN_RADIUS_UM`] (0.01 µm: a drop smaller than that is not a drop and has
-//! x < 0.2 in the visible) and r_max = the largest radius a [`Drop`] accepts
+//! x < 0.2 in the visible) and r_max = the largest radius a [`Droplet`] accepts
 //! ([`RADIUS_UM`]); for rain the cap is D = 8 mm (larger
 //! drops break up, and are far from spherical well before). The number and area (N a²)
 //! fractions outside the covered interval are computed in closed form and reported
@@ -125,7 +125,7 @@ use crate::error::{Error, Range, Result};
 
 pub use super::convergence::{Converged, Convergence, phase_change, size_average_converged};
 use crate::quadrature::gauss_legendre::composite_gauss_legendre;
-use crate::scatter::model::{Drop, RADIUS_UM, ScatteringModel, check_angles};
+use crate::scatter::model::{Droplet, RADIUS_UM, ScatteringModel, check_angles};
 use crate::special::{
     gamma_p, gamma_q, gamma_upper_quantile, std_normal_cdf, std_normal_pdf, std_normal_sf,
 };
@@ -879,7 +879,7 @@ fn accumulate(
             for i in c * chunk..end {
                 let a = quad.radius_um[i];
                 let wa2 = quad.weight[i] * a * a;
-                let drop = Drop::new(a, wavelength_nm, m)?;
+                let drop = Droplet::new(a, wavelength_nm, m)?;
                 if let Some(theta_rad) = theta_rad {
                     let int = model.intensities(&drop, theta_rad)?;
                     if int.perp.len() != n_angles || int.par.len() != n_angles {
@@ -932,7 +932,7 @@ pub fn size_average_with_rule(
     check_angles(theta_rad)?;
     let quad = dist.quadrature(radii)?;
     // Validate the wavelength and index once, before any work.
-    Drop::new(quad.radius_um[0], wavelength_nm, m)?;
+    Droplet::new(quad.radius_um[0], wavelength_nm, m)?;
     let total = match rule {
         RadiusRule::Gauss => accumulate(model, &quad, wavelength_nm, m, Some(theta_rad))?,
         RadiusRule::EqualArea => {

@@ -47,11 +47,11 @@
 //!
 //! ```
 //! use droplet::scatter::geometric::{Geometric, rainbow_angle_rad};
-//! use droplet::scatter::model::{Drop, ScatteringModel};
+//! use droplet::scatter::model::{Droplet, ScatteringModel};
 //! use num_complex::Complex64;
 //!
 //! let n = 1.3347;
-//! let drop = Drop::new(500.0, 550.0, Complex64::new(n, 0.0))?; // radius µm, λ nm
+//! let drop = Droplet::new(500.0, 550.0, Complex64::new(n, 0.0))?; // radius µm, λ nm
 //! let theta_r = rainbow_angle_rad(n, 2)?; // 138.16°
 //! let g = Geometric::default(); // P = 10, absorption and diffraction on
 //! let i = g.intensities(&drop, &[theta_r, 150f64.to_radians()])?;
@@ -73,7 +73,9 @@ pub use super::diffraction::{
 };
 use crate::error::{Error, Range, Result};
 use crate::quadrature::adaptive::adaptive_gauss_legendre;
-use crate::scatter::model::{Drop, Intensities, ModelEfficiencies, ScatteringModel, check_angles};
+use crate::scatter::model::{
+    Droplet, Intensities, ModelEfficiencies, ScatteringModel, check_angles,
+};
 
 /// The largest order P accepted anywhere in this module. Evaluating order p costs O(p) (its
 /// deviation winds ≈ 0.27 p times around the circle), so a model with P orders costs O(P²)
@@ -550,7 +552,7 @@ impl Default for Geometric {
     }
 }
 
-fn check_drop(drop: &Drop) -> Result<f64> {
+fn check_drop(drop: &Droplet) -> Result<f64> {
     RAY_INDEX.check("m_re", drop.m().re)
 }
 
@@ -623,7 +625,7 @@ impl Geometric {
         self.diffraction
     }
 
-    fn optics(&self, drop: &Drop, p: u32) -> Result<Optics> {
+    fn optics(&self, drop: &Droplet, p: u32) -> Result<Optics> {
         let n = check_drop(drop)?;
         check_order(p)?;
         let kx4 = if self.absorption {
@@ -643,7 +645,7 @@ impl Geometric {
     /// width of its rainbow angle, of 0 or of π; the window is [Θ − w/2, Θ + w/2] ∩ [0, π].
     /// Just outside that zone the point value exceeds the window average by ≈ 3.5% near a
     /// rainbow (the 1/√δ divergence); elsewhere they agree to O(w²).
-    pub fn caustic_window_rad(&self, drop: &Drop, p: u32) -> Result<f64> {
+    pub fn caustic_window_rad(&self, drop: &Droplet, p: u32) -> Result<f64> {
         let n = check_drop(drop)?;
         check_order(p)?;
         let unit = drop.x().powf(-2.0 / 3.0);
@@ -654,7 +656,7 @@ impl Geometric {
     /// The intensity (perp, par) of order p at Θ in |S|²/x² units, finite everywhere: the
     /// point value Σ_branches ε² T sin θᵢ cos θᵢ/(sin Θ |dD/dθᵢ|) away from caustics, the
     /// average over [`Self::caustic_window_rad`] near them. No diffraction.
-    pub fn order_intensity(&self, drop: &Drop, p: u32, theta_rad: f64) -> Result<(f64, f64)> {
+    pub fn order_intensity(&self, drop: &Droplet, p: u32, theta_rad: f64) -> Result<(f64, f64)> {
         let o = self.optics(drop, p)?;
         Range::closed(0.0, PI).check("theta_rad", theta_rad)?;
         let w = self.caustic_window_rad(drop, p)?;
@@ -671,7 +673,12 @@ impl Geometric {
 
     /// The point intensity (perp, par) of order p at Θ with no caustic treatment: exact
     /// geometric optics, +∞ (never NaN) exactly on a caustic and arbitrarily large near one.
-    pub fn order_intensity_point(&self, drop: &Drop, p: u32, theta_rad: f64) -> Result<(f64, f64)> {
+    pub fn order_intensity_point(
+        &self,
+        drop: &Droplet,
+        p: u32,
+        theta_rad: f64,
+    ) -> Result<(f64, f64)> {
         let o = self.optics(drop, p)?;
         Range::closed(0.0, PI).check("theta_rad", theta_rad)?;
         Ok(o.point_intensity(theta_rad))
@@ -688,7 +695,7 @@ impl Geometric {
     /// quadrature (relative 10⁻¹³) and root finding. θ_lo < θ_hi in [0, π].
     pub fn order_intensity_averaged(
         &self,
-        drop: &Drop,
+        drop: &Droplet,
         p: u32,
         theta_lo_rad: f64,
         theta_hi_rad: f64,
@@ -704,7 +711,7 @@ impl Geometric {
 
     /// ∫ I_p dΩ over the sphere per polarisation (a² units): 2π ∫₀^{π/2} ε_p² T sin θᵢ cos θᵢ dθᵢ.
     /// Without absorption Σ_p of it is π per polarisation.
-    pub fn order_energy(&self, drop: &Drop, p: u32) -> Result<(f64, f64)> {
+    pub fn order_energy(&self, drop: &Droplet, p: u32) -> Result<(f64, f64)> {
         let o = self.optics(drop, p)?;
         let (a, b) = o.integrate_weight(0.0, FRAC_PI_2);
         Ok((2.0 * PI * a, 2.0 * PI * b))
@@ -714,7 +721,7 @@ impl Geometric {
     /// edges in [0, π], summed over orders 0..=P, plus diffraction if enabled (its bucket
     /// energy from [`diffraction_encircled_energy`]). One sweep per order: each θᵢ root of a
     /// bucket edge is found once, so the cost is O(P² + P·buckets).
-    pub fn bucket_intensities(&self, drop: &Drop, edges_rad: &[f64]) -> Result<Intensities> {
+    pub fn bucket_intensities(&self, drop: &Droplet, edges_rad: &[f64]) -> Result<Intensities> {
         check_edges(edges_rad)?;
         let nb = edges_rad.len() - 1;
         let parts: Result<Vec<(Vec<f64>, Vec<f64>)>> = (0..=self.max_order)
@@ -754,14 +761,14 @@ impl Geometric {
     /// The fraction of the geometric (non-diffracted) energy leaving in orders above P,
     /// averaged over polarisation: ⟨∫ 2 sin θᵢ cos θᵢ (1 − R) R^P T^{P+1}/(1 − RT) dθᵢ⟩ —
     /// (1 − R)R^P per polarisation without absorption.
-    pub fn truncated_fraction(&self, drop: &Drop) -> Result<f64> {
+    pub fn truncated_fraction(&self, drop: &Droplet) -> Result<f64> {
         let (all, upto) = self.energy_sums(drop)?;
         Ok(((all.0 - upto.0) + (all.1 - upto.1)) / (2.0 * PI))
     }
 
     /// (Σ over all orders, Σ over p ≤ P) of ∫ I dΩ per polarisation, from the closed form
     /// Σ_{p=0}^{P} ε_p² T^p = R + (1 − R)² T (1 − (RT)^P)/(1 − RT).
-    fn energy_sums(&self, drop: &Drop) -> Result<((f64, f64), (f64, f64))> {
+    fn energy_sums(&self, drop: &Droplet) -> Result<((f64, f64), (f64, f64))> {
         let o = self.optics(drop, 0)?;
         let big_p = self.max_order;
         let f = |ti: f64| -> (f64, f64, f64, f64) {
@@ -822,7 +829,7 @@ impl Geometric {
     }
 
     /// Σ_{p≤P} ∫ cos Θ I_p dΩ per polarisation, cos Θ = cos D_p(θᵢ).
-    fn cosine_moment(&self, drop: &Drop) -> Result<(f64, f64)> {
+    fn cosine_moment(&self, drop: &Droplet) -> Result<(f64, f64)> {
         let mut acc = (0.0, 0.0);
         for p in 0..=self.max_order {
             let o = self.optics(drop, p)?;
@@ -903,7 +910,7 @@ fn check_edges(edges: &[f64]) -> Result<()> {
     Ok(())
 }
 
-fn efficiencies_common(model: &Geometric, drop: &Drop) -> Result<ModelEfficiencies> {
+fn efficiencies_common(model: &Geometric, drop: &Droplet) -> Result<ModelEfficiencies> {
     check_drop(drop)?;
     let (all, upto) = model.energy_sums(drop)?;
     let q_geo = (upto.0 + upto.1) / (2.0 * PI);
@@ -939,7 +946,7 @@ impl ScatteringModel for Geometric {
         "geometric".into()
     }
 
-    fn intensities(&self, drop: &Drop, theta_rad: &[f64]) -> Result<Intensities> {
+    fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         check_angles(theta_rad)?;
         check_drop(drop)?;
         let x = drop.x();
@@ -963,7 +970,7 @@ impl ScatteringModel for Geometric {
         Ok(Intensities::from_pairs(&vals?))
     }
 
-    fn efficiencies(&self, drop: &Drop) -> Result<ModelEfficiencies> {
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         efficiencies_common(self, drop)
     }
 }
@@ -1033,7 +1040,7 @@ impl GeometricInterference {
     /// order, where the stationary-phase amplitude does not hold. No diffraction.
     pub fn order_amplitudes(
         &self,
-        drop: &Drop,
+        drop: &Droplet,
         p: u32,
         theta_rad: f64,
     ) -> Result<Option<(Complex64, Complex64)>> {
@@ -1113,7 +1120,7 @@ impl ScatteringModel for GeometricInterference {
         "geometric-interference".into()
     }
 
-    fn intensities(&self, drop: &Drop, theta_rad: &[f64]) -> Result<Intensities> {
+    fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         check_angles(theta_rad)?;
         check_drop(drop)?;
         let g = &self.geometric;
@@ -1148,7 +1155,7 @@ impl ScatteringModel for GeometricInterference {
         Ok(Intensities::from_pairs(&vals?))
     }
 
-    fn efficiencies(&self, drop: &Drop) -> Result<ModelEfficiencies> {
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         efficiencies_common(&self.geometric, drop)
     }
 }

@@ -1,7 +1,7 @@
 //! One drop, one wavelength: how light scatters off a sphere.
 //!
 //! * [`model`]: the [`ScatteringModel`](model::ScatteringModel) interface every model
-//!   implements, and the [`Drop`](model::Drop) it is asked about.
+//!   implements, and the [`Droplet`](model::Droplet) it is asked about.
 //! * [`mie`]: exact Lorenz–Mie theory.
 //! * [`debye`]: the Debye series, Mie's partial waves split by the number of chords p.
 //! * [`airy`]: Airy's theory of the rainbow, joined to ray optics and diffraction.
@@ -14,7 +14,6 @@
 //! * [`diffraction`]: Fraunhofer diffraction by the drop's cross-section.
 
 pub mod airy;
-pub mod airy_function;
 pub mod convergence;
 pub mod debye;
 pub mod diffraction;

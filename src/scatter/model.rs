@@ -3,7 +3,7 @@
 //!
 //! [`ScatteringModel`] is implemented by Lorenz–Mie ([`MieModel`]), and by the approximate
 //! models beside it (geometric optics, the ray-shooting histogram, Airy theory, Debye terms),
-//! so that they can be compared angle by angle on the same [`Drop`].
+//! so that they can be compared angle by angle on the same [`Droplet`].
 //!
 //! # Units
 //!
@@ -18,7 +18,7 @@ use crate::error::{Error, Range, Result};
 
 /// A spherical drop at one wavelength: radius, vacuum wavelength and relative index.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Drop {
+pub struct Droplet {
     radius_um: f64,
     wavelength_nm: f64,
     m: Complex64,
@@ -29,7 +29,7 @@ pub const RADIUS_UM: Range = Range::open_closed(0.0, 1e5);
 /// Valid wavelengths in nm (any model; water's index narrows this to 200–1100 nm).
 pub const WAVELENGTH_NM: Range = Range::open_closed(0.0, 1e7);
 
-impl Drop {
+impl Droplet {
     /// A drop of `radius_um` at `wavelength_nm` with relative index `m` (k ≥ 0 absorbs).
     pub fn new(radius_um: f64, wavelength_nm: f64, m: Complex64) -> Result<Self> {
         RADIUS_UM.check("radius_um", radius_um)?;
@@ -129,10 +129,10 @@ pub trait ScatteringModel: Send + Sync {
     fn name(&self) -> String;
 
     /// The per-polarisation intensities at scattering angles θ in radians, θ ∈ [0, π].
-    fn intensities(&self, drop: &Drop, theta_rad: &[f64]) -> Result<Intensities>;
+    fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities>;
 
     /// The efficiencies the model gives.
-    fn efficiencies(&self, drop: &Drop) -> Result<ModelEfficiencies>;
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies>;
 }
 
 /// Checks that every angle is in [0, π].
@@ -152,7 +152,7 @@ impl ScatteringModel for MieModel {
         "mie".into()
     }
 
-    fn intensities(&self, drop: &Drop, theta_rad: &[f64]) -> Result<Intensities> {
+    fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         check_angles(theta_rad)?;
         let mut ws = crate::scatter::mie::Mie::new();
         let x = drop.x();
@@ -167,7 +167,7 @@ impl ScatteringModel for MieModel {
         })
     }
 
-    fn efficiencies(&self, drop: &Drop) -> Result<ModelEfficiencies> {
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         let mut ws = crate::scatter::mie::Mie::new();
         let q = ws.solve(drop.x(), drop.m())?.efficiencies();
         Ok(ModelEfficiencies {
@@ -315,7 +315,7 @@ mod tests {
     #[test]
     fn mie_model_matches_the_formula_sheet() {
         let wl = 550.0;
-        let drop = Drop::new(
+        let drop = Droplet::new(
             1000.0 * wl * 1e-3 / (2.0 * std::f64::consts::PI),
             wl,
             Complex64::new(1.333, 0.0),
@@ -330,7 +330,7 @@ mod tests {
         assert!((i.perp[1] - 0.8736191).abs() < 1e-7 && (i.par[1] - 0.8736191).abs() < 1e-7);
         let q = MieModel.efficiencies(&drop).unwrap();
         assert!((q.q_sca.unwrap() - 2.0228114332).abs() < 1e-9);
-        assert!(Drop::new(0.0, 550.0, Complex64::new(1.33, 0.0)).is_err());
+        assert!(Droplet::new(0.0, 550.0, Complex64::new(1.33, 0.0)).is_err());
     }
 
     /// A spec's name is its model's, it round-trips through JSON, and bad settings are

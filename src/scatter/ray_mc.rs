@@ -40,11 +40,11 @@
 //! # Example
 //!
 //! ```
-//! use droplet::scatter::model::Drop;
+//! use droplet::scatter::model::Droplet;
 //! use droplet::scatter::ray_mc::{Polarisation, RayMc};
 //! use num_complex::Complex64;
 //!
-//! let drop = Drop::new(100.0, 550.0, Complex64::new(1.333, 0.0))?;
+//! let drop = Droplet::new(100.0, 550.0, Complex64::new(1.333, 0.0))?;
 //! let mc = RayMc::new(100_000, 180, 1, Polarisation::Unpolarised)?;
 //! let r = mc.run(&drop)?;
 //! assert_eq!(r.counts.iter().sum::<u64>() + r.rays_absorbed + r.rays_lost, r.rays);
@@ -61,7 +61,9 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Range, Result};
 use crate::random::chunk_stream;
-use crate::scatter::model::{Drop, Intensities, ModelEfficiencies, ScatteringModel, check_angles};
+use crate::scatter::model::{
+    Droplet, Intensities, ModelEfficiencies, ScatteringModel, check_angles,
+};
 
 /// Internal reflections after which a ray is abandoned and counted as lost.
 pub const MAX_INTERNAL_BOUNCES: u32 = 1000;
@@ -214,7 +216,7 @@ impl RayMc {
     }
 
     /// Traces the rays through `drop` (its n = Re m bends them, k = Im m absorbs).
-    pub fn run(&self, drop: &Drop) -> Result<RayMcResult> {
+    pub fn run(&self, drop: &Droplet) -> Result<RayMcResult> {
         let n = crate::scatter::geometric::RAY_INDEX.check("m_re", drop.m().re)?;
         // Absorption coefficient per unit length in units of 1/a: α a = 4πk a/λ = 2 k x.
         let alpha_a = 2.0 * drop.m().im * drop.x();
@@ -416,7 +418,7 @@ impl ScatteringModel for RayMc {
     /// The bucket intensities at the buckets containing each cos θ. The trait needs both
     /// polarisations, so two runs are made, ⊥ and ∥, each with `rays` rays and the same
     /// seed (the `polarisation` setting only concerns [`RayMc::run`]).
-    fn intensities(&self, drop: &Drop, theta_rad: &[f64]) -> Result<Intensities> {
+    fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         check_angles(theta_rad)?;
         let perp = self.with_polarisation(Polarisation::Perp).run(drop)?;
         let par = self.with_polarisation(Polarisation::Par).run(drop)?;
@@ -435,7 +437,7 @@ impl ScatteringModel for RayMc {
     /// From one run of the configured polarisation: q_ext = 1 (the projected disc, no
     /// diffraction), q_abs = absorbed/N, q_sca = scattered/N = 1 − q_abs − lost/N,
     /// g = the mean cos θ of the scattered rays.
-    fn efficiencies(&self, drop: &Drop) -> Result<ModelEfficiencies> {
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         let r = self.run(drop)?;
         let n = r.rays as f64;
         Ok(ModelEfficiencies {

@@ -155,7 +155,7 @@ use crate::plot::{LineChart, PALETTE, Series};
 use crate::scatter::airy::AiryModel;
 use crate::scatter::distribution::{SizeDistribution, phase_change, size_average};
 use crate::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
-use crate::scatter::model::{Drop, MieModel, ScatteringModel};
+use crate::scatter::model::{Droplet, MieModel, ScatteringModel};
 use crate::scatter::ray_mc::{Polarisation, RayMc};
 use crate::spectrum::cie;
 pub use crate::spectrum::ciede2000::{ciede2000, delta_e76, xyz_to_lab};
@@ -748,7 +748,7 @@ impl Context {
             .zip(&self.m)
             .enumerate()
             .map(|(i, (&l, &m))| {
-                let drop = Drop::new(self.radius_um, l, m)?;
+                let drop = Droplet::new(self.radius_um, l, m)?;
                 let mc = RayMc::new(
                     rays,
                     buckets,

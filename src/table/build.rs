@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::{DropletTable, Interpolation, TableColumn, grid, sun};
 use crate::error::{Error, Range, Result};
 use crate::scatter::distribution::RadiusRule;
-use crate::scatter::model::{Drop, ScatteringModel};
+use crate::scatter::model::{Droplet, ScatteringModel};
 use crate::water::Water;
 
 /// What a source gives at one wavelength on a set of angles.
@@ -70,7 +70,7 @@ pub struct MonoSource {
 
 impl ColumnSource for MonoSource {
     fn sample(&self, wavelength_nm: f64, theta_rad: &[f64]) -> Result<ColumnSample> {
-        let drop = Drop::new(
+        let drop = Droplet::new(
             self.radius_um,
             wavelength_nm,
             self.index.index(wavelength_nm)?,

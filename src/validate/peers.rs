@@ -50,7 +50,7 @@ use crate::scatter::mie::Mie;
 use crate::scatter::mie::reference::ReferenceMie;
 use crate::table::TableColumn;
 use crate::table::io::{mitsuba_values, read_json as read_table, read_mitsuba_values};
-use crate::volume::slab::{SlabIntegrator, SlabResult, SlabSpec};
+use crate::volume::slab::{Integrator, SlabResult, SlabSpec};
 use crate::volume::{PathTracer, Phase, SingleScatter};
 
 /// miepython and scattnlay, relative to the crate root.
@@ -568,12 +568,12 @@ fn mitsuba_volpath(
                 progress(Section::Peers, &format!("Mitsuba volpath {name}"));
                 let (integrator, how) = if single {
                     (
-                        SlabIntegrator::Single(SingleScatter::FreeFlight),
+                        Integrator::Single(SingleScatter::FreeFlight),
                         "single scattering (free flight), as Mitsuba's max_depth 2",
                     )
                 } else {
                     (
-                        SlabIntegrator::Path(PathTracer::default()),
+                        Integrator::Path(PathTracer::default()),
                         "path tracer, unbiased",
                     )
                 };

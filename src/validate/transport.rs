@@ -40,7 +40,7 @@ use crate::volume::reference::{
     HFunction, SemiInfinite, h_function_integral, single_reflected_radiance,
     single_transmitted_radiance,
 };
-use crate::volume::slab::{Illumination, SlabIntegrator, SlabResult, SlabSpec};
+use crate::volume::slab::{Illumination, Integrator, SlabResult, SlabSpec};
 use crate::volume::{
     Environment, Homogeneous, Lights, Optics, PathTracer, Phase, Ray, Scene, SingleScatter, Sun,
     Weighting,
@@ -158,7 +158,7 @@ fn slab(
     tau: f64,
     phase: Phase,
     (mu0, mu, phi): (f64, f64, f64),
-    integrator: SlabIntegrator,
+    integrator: Integrator,
     samples: u64,
     seed: u64,
 ) -> SlabSpec {
@@ -324,7 +324,7 @@ fn single_scattering(ctx: &Context, r: &Reference, out: &mut Vec<Check>) -> Resu
             t,
             phase,
             geometry,
-            SlabIntegrator::Single(integrator),
+            Integrator::Single(integrator),
             n,
             100 + k as u64,
         );
@@ -380,7 +380,7 @@ fn van_de_hulst(ctx: &Context, r: &Reference, out: &mut Vec<Check>) -> Result<()
                 tau,
                 Phase::Isotropic,
                 (m0, mu, 0.0),
-                SlabIntegrator::Path(PathTracer::default()),
+                Integrator::Path(PathTracer::default()),
                 n,
                 seed,
             );
@@ -425,7 +425,7 @@ fn semi_infinite(ctx: &Context, r: &Reference, out: &mut Vec<Check>) -> Result<(
             f64::INFINITY,
             Phase::Isotropic,
             (1.0, view_mu, 0.0),
-            SlabIntegrator::Path(PathTracer::default()),
+            Integrator::Path(PathTracer::default()),
             n,
             300 + k as u64,
         );
@@ -543,7 +543,7 @@ fn energy(ctx: &Context, out: &mut Vec<Check>) -> Result<()> {
             tau,
             phase,
             (0.6, 0.5, 0.0),
-            SlabIntegrator::Path(PathTracer {
+            Integrator::Path(PathTracer {
                 russian_roulette: false,
                 ..PathTracer::default()
             }),
@@ -563,7 +563,7 @@ fn energy(ctx: &Context, out: &mut Vec<Check>) -> Result<()> {
             .source("identity: every photon's tallies sum to its unit power")
             .note("1e-9: exact per photon, so only rounding of the mean"),
         );
-        s.integrator = SlabIntegrator::Path(PathTracer::default());
+        s.integrator = Integrator::Path(PathTracer::default());
         let res = s.run(&|_| {})?;
         let sum = res.reflectance + res.transmittance + res.absorbed;
         // The standard error of a sum is at most the sum of the standard errors.
@@ -591,7 +591,7 @@ fn cut_at_one(ctx: &Context, out: &mut Vec<Check>) -> Result<()> {
             1.5,
             phase,
             (0.7, 0.6, 2.5),
-            SlabIntegrator::Path(PathTracer {
+            Integrator::Path(PathTracer {
                 max_events: Some(1),
                 ..PathTracer::default()
             }),
@@ -638,7 +638,7 @@ fn papers_options(ctx: &Context, r: &Reference, out: &mut Vec<Check>) -> Result<
             f64::INFINITY,
             Phase::Isotropic,
             (1.0, VIEW_MU, 0.0),
-            SlabIntegrator::Path(tracer),
+            Integrator::Path(tracer),
             n,
             seed,
         );
@@ -705,7 +705,7 @@ fn papers_options(ctx: &Context, r: &Reference, out: &mut Vec<Check>) -> Result<
         tau,
         Phase::Isotropic,
         (m0, mu, 0.0),
-        SlabIntegrator::Path(PathTracer {
+        Integrator::Path(PathTracer {
             light_bias: 0.5,
             correct_light_bias: true,
             ..PathTracer::default()

@@ -16,7 +16,7 @@
 //! unbiased path tracer; his Table 12 gives R = 0.28616, so L/E⊥ = R/π:
 //!
 //! ```
-//! use droplet::volume::slab::{Illumination, SlabIntegrator, SlabSpec};
+//! use droplet::volume::slab::{Illumination, Integrator, SlabSpec};
 //! use droplet::volume::{PathTracer, Phase};
 //!
 //! let spec = SlabSpec {
@@ -27,7 +27,7 @@
 //!     view_mu: 0.5,
 //!     azimuth_rad: 0.0,
 //!     illumination: Illumination::Collimated,
-//!     integrator: SlabIntegrator::Path(PathTracer::default()),
+//!     integrator: Integrator::Path(PathTracer::default()),
 //!     samples: 20_000,
 //!     seed: 1,
 //! };

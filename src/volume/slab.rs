@@ -42,7 +42,7 @@ use crate::sampling::DirectionSampler;
 use crate::sampling::sphere::Frame;
 
 /// The camera-side integrator ([`Integrator`](crate::volume::Integrator) under the slab's name).
-pub use super::integrator::Integrator as SlabIntegrator;
+pub use super::integrator::Integrator;
 
 /// How the slab is lit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -72,7 +72,7 @@ pub struct SlabSpec {
     /// The illumination.
     pub illumination: Illumination,
     /// The camera-side integrator.
-    pub integrator: SlabIntegrator,
+    pub integrator: Integrator,
     /// Samples (each: one photon, one camera path up, one down).
     pub samples: u64,
     /// Seed.
@@ -152,7 +152,7 @@ impl Default for SlabSpec {
             view_mu: 1.0,
             azimuth_rad: 0.0,
             illumination: Illumination::Collimated,
-            integrator: SlabIntegrator::Path(PathTracer::default()),
+            integrator: Integrator::Path(PathTracer::default()),
             samples: 100_000,
             seed: 1,
         }
@@ -187,7 +187,7 @@ impl SlabSpec {
             });
         }
         match &self.integrator {
-            SlabIntegrator::Single(_) if self.illumination == Illumination::Diffuse => {
+            Integrator::Single(_) if self.illumination == Illumination::Diffuse => {
                 Err(Error::InvalidInput {
                     name: "integrator",
                     reason: "single scattering gathers the sun's light only; under the diffuse \
@@ -196,7 +196,7 @@ impl SlabSpec {
                         .into(),
                 })
             }
-            SlabIntegrator::Path(p)
+            Integrator::Path(p)
                 if p.sun_guiding > 0.0 && self.illumination == Illumination::Diffuse =>
             {
                 Err(Error::InvalidInput {
@@ -329,12 +329,12 @@ impl SlabSpec {
             .then(|| Ray::new(DVec3::new(0.0, 0.0, bottom - 1.0) + down, -down))
             .transpose()?;
         let cut = match &self.integrator {
-            SlabIntegrator::Single(_) => Some(1),
-            SlabIntegrator::Path(p) => p.max_events,
+            Integrator::Single(_) => Some(1),
+            Integrator::Path(p) => p.max_events,
         };
         let roulette = match &self.integrator {
-            SlabIntegrator::Single(_) => false,
-            SlabIntegrator::Path(p) => p.russian_roulette,
+            Integrator::Single(_) => false,
+            Integrator::Path(p) => p.russian_roulette,
         };
         let camera = |ray: Ray, rng: &mut rand_pcg::Pcg64Mcg| -> f64 {
             self.integrator.radiance(&scene, ray, rng)[0]

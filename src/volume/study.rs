@@ -13,7 +13,7 @@ use serde::Serialize;
 
 use super::path::{PathTracer, Weighting};
 use super::reference::SemiInfinite;
-use super::slab::{Illumination, SlabIntegrator, SlabSpec};
+use super::slab::{Illumination, Integrator, SlabSpec};
 use crate::error::Result;
 
 /// One estimator setting and what it measured.
@@ -114,7 +114,7 @@ pub fn estimator_bias(
     for (i, (option, setting, x, tracer)) in all.into_iter().enumerate() {
         let spec = SlabSpec {
             illumination: Illumination::Diffuse,
-            integrator: SlabIntegrator::Path(tracer),
+            integrator: Integrator::Path(tracer),
             samples,
             seed,
             albedo: OMEGA,

@@ -8,6 +8,9 @@
 //!   above (modified Lentz evaluation), E₂ from E₁ by the recurrence A&S 5.1.14 or the same
 //!   continued fraction, Ei through its series (A&S 5.1.10) and its asymptotic expansion
 //!   (A&S 5.1.51).
+//! * [`airy`]: Ai(z) for real z, fast, for Airy's rainbow theory.
+
+pub mod airy;
 
 use statrs::function::erf::erfc;
 use statrs::function::gamma::{checked_gamma_lr, checked_gamma_ur};
@@ -20,7 +23,7 @@ pub fn std_normal_pdf(z: f64) -> f64 {
     (-0.5 * z * z).exp() / (2.0 * std::f64::consts::PI).sqrt()
 }
 
-/// Φ(z), the standard normal distribution function,, accurate in the lower tail.
+/// Φ(z), the standard normal distribution function, accurate in the lower tail.
 pub fn std_normal_cdf(z: f64) -> f64 {
     0.5 * erfc(-z / std::f64::consts::SQRT_2)
 }
