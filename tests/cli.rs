@@ -1247,13 +1247,40 @@ fn paper_weighting_takes_the_normalised_reading() {
         "1",
         "--estimator",
         "paper",
+        "--light",
+        "planar",
         "--paper-weighting",
         "normalised",
         "--samples",
-        "2000",
+        "5000",
         "--json",
     ]);
-    assert!(v["radiance_up"].as_f64().unwrap() > 0.0);
+    // Read as a normalisation, the weight leaves the estimate unbiased: it agrees with the
+    // unbiased tracer under the same planar light (3 combined standard errors, fixed seeds).
+    let unbiased = json(&[
+        "slab",
+        "--albedo",
+        "0.9",
+        "--optical-depth",
+        "1",
+        "--light",
+        "planar",
+        "--samples",
+        "20000",
+        "--json",
+    ]);
+    let (a, b) = (
+        v["radiance_up"].as_f64().unwrap(),
+        unbiased["radiance_up"].as_f64().unwrap(),
+    );
+    let se = v["stderr"]["radiance_up"]
+        .as_f64()
+        .unwrap()
+        .hypot(unbiased["stderr"]["radiance_up"].as_f64().unwrap());
+    assert!(
+        a > 0.0 && (a - b).abs() < 3.0 * se,
+        "{a} against {b} ± {se}"
+    );
     let out = droplet(&[
         "slab",
         "--albedo",
