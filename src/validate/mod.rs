@@ -582,7 +582,11 @@ pub fn fmt_value(v: f64, tolerance: f64, difference: f64) -> String {
     if v.is_nan() {
         return "—".into();
     }
-    if v == 0.0 || v.is_infinite() {
+    if v == 0.0 {
+        // −0 and +0 alike (a value exact by symmetry may carry the sign of its rounding).
+        return "0".into();
+    }
+    if v.is_infinite() {
         return format!("{v}");
     }
     let mag = v.abs().log10().floor() as i32;
