@@ -1299,3 +1299,20 @@ fn paper_weighting_takes_the_normalised_reading() {
         "{err}"
     );
 }
+
+/// `--out` and `--pfm` naming the same file is refused before any work, naming the flag.
+#[test]
+fn render_refuses_the_same_file_for_png_and_pfm() {
+    let dir = std::env::temp_dir().join(format!("droplet-cli-samefile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("x.png");
+    let out_s = out.to_str().unwrap();
+    let o = droplet(&[
+        "render", "--scene", "rainbow", "--out", out_s, "--pfm", out_s,
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--pfm"));
+    assert!(std::fs::read_dir(&dir).unwrap().next().is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}

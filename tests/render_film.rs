@@ -436,3 +436,28 @@ fn the_antisolar_ring_projects_into_view() {
         assert!((back.angle_between(antisolar) - 42f64.to_radians()).abs() < 1e-12);
     }
 }
+
+/// A render's PNG and PFM are one output: both are written, or neither is (here the PFM's
+/// directory does not exist, so the PNG must not appear either); the same path twice is
+/// refused.
+#[test]
+fn png_and_pfm_are_all_or_nothing() {
+    let dir = scratch("png_pfm");
+    let film = test_film(6, 4);
+    let tone = ToneMap::new(1.0, GamutMapping::Desaturate).unwrap();
+    let png = dir.join("image.png");
+    let missing = dir.join("no-such-dir").join("image.pfm");
+    assert!(film.write_png_and_pfm(&png, &tone, Some(&missing)).is_err());
+    assert!(!png.exists());
+    assert!(film.write_png_and_pfm(&png, &tone, Some(&png)).is_err());
+    assert!(!png.exists());
+    let pfm = dir.join("image.pfm");
+    film.write_png_and_pfm(&png, &tone, Some(&pfm)).unwrap();
+    assert!(png.exists() && read_pfm(&pfm).is_ok());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}

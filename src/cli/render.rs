@@ -257,6 +257,17 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
     output_path("--out", &a.out)?;
     if let Some(p) = &a.pfm {
         output_path("--pfm", p)?;
+        let same = p == &a.out
+            || matches!(
+                (std::fs::canonicalize(p), std::fs::canonicalize(&a.out)),
+                (Ok(x), Ok(y)) if x == y
+            );
+        if same {
+            return Err(CliError::flag(
+                "--pfm",
+                format!("{} is also --out; give the PFM its own file", p.display()),
+            ));
+        }
     }
     let grid = match &a.grid {
         Some(_) if scene != "cloud" => {
@@ -395,10 +406,11 @@ fn run_plan(p: &Plan) -> Result<String, CliError> {
             .and_then(|e| ToneMap::new(e, GamutMapping::Desaturate)),
     }
     .map_err(lib)?;
-    film.write_png(&p.out, &tone).map_err(lib)?;
+    // The PNG and the PFM are one output: both appear or neither does.
+    film.write_png_and_pfm(&p.out, &tone, p.pfm.as_deref())
+        .map_err(lib)?;
     let mut text = format!("wrote {}\n", p.out.display());
     if let Some(pfm) = &p.pfm {
-        film.write_pfm(pfm).map_err(lib)?;
         text += &format!("wrote {}\n", pfm.display());
     }
     let st = out.stats;

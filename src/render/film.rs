@@ -571,6 +571,26 @@ impl Film {
     pub fn write_pfm(&self, path: &Path) -> Result<()> {
         write_pfm(path, &self.to_pfm())
     }
+
+    /// Writes the tone-mapped PNG and, if asked, the linear PFM as one output: both files
+    /// appear, or neither changes ([`write_all_atomic`](crate::atomic::write_all_atomic));
+    /// the same path for both is refused.
+    pub fn write_png_and_pfm(&self, png: &Path, tone: &ToneMap, pfm: Option<&Path>) -> Result<()> {
+        let rgb = self.to_srgb8(tone)?;
+        let png_bytes =
+            super::image::encode_png(&rgb, self.tile.width, self.tile.height, PngTag::Srgb)
+                .map_err(|reason| Error::Io {
+                    path: png.display().to_string(),
+                    reason,
+                })?;
+        match pfm {
+            None => crate::atomic::write_atomic(png, &png_bytes),
+            Some(pfm) => {
+                let pfm_bytes = self.to_pfm().encode()?;
+                crate::atomic::write_all_atomic(&[(png, &png_bytes), (pfm, &pfm_bytes)])
+            }
+        }
+    }
 }
 
 /// A pixel's mean ([0, 0, 0] with no samples).

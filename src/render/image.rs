@@ -35,12 +35,22 @@ pub enum PngTag {
 /// error ([`Error::Io`] with the path) leaves no file behind, and a raster whose length is
 /// not width × height × 3 is one.
 pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32, tag: PngTag) -> Result<()> {
-    let io = |e: &dyn std::fmt::Display| Error::Io {
+    let bytes = encode_png(rgb, width, height, tag).map_err(|reason| Error::Io {
         path: path.display().to_string(),
-        reason: e.to_string(),
-    };
+        reason,
+    })?;
+    crate::atomic::write_atomic(path, &bytes)
+}
+
+/// The bytes of an 8-bit RGB PNG (what [`write_png`] writes); the error says why not.
+pub fn encode_png(
+    rgb: &[u8],
+    width: u32,
+    height: u32,
+    tag: PngTag,
+) -> std::result::Result<Vec<u8>, String> {
     if rgb.len() != (width as usize) * (height as usize) * 3 {
-        return Err(io(&"image buffer does not match its size"));
+        return Err("image buffer does not match its size".into());
     }
     let mut bytes = Vec::new();
     {
@@ -50,11 +60,11 @@ pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32, tag: PngTag) 
         if tag == PngTag::Srgb {
             enc.set_source_srgb(png::SrgbRenderingIntent::RelativeColorimetric);
         }
-        let mut writer = enc.write_header().map_err(|e| io(&e))?;
-        writer.write_image_data(rgb).map_err(|e| io(&e))?;
-        writer.finish().map_err(|e| io(&e))?;
+        let mut writer = enc.write_header().map_err(|e| e.to_string())?;
+        writer.write_image_data(rgb).map_err(|e| e.to_string())?;
+        writer.finish().map_err(|e| e.to_string())?;
     }
-    crate::atomic::write_atomic(path, &bytes)
+    Ok(bytes)
 }
 
 /// Writes a PFM image ([`PfmImage::encode`], little-endian), atomically.
