@@ -140,20 +140,7 @@ mod tests {
             .iter()
             .map(|t| 0.05 + 4000.0 * (-(t / 0.004).powi(2)).exp())
             .collect();
-        TableColumn {
-            wavelength_nm: 550.0,
-            theta_rad: theta,
-            phase_per_sr: phase,
-            q_ext: 0.0,
-            q_sca: 0.0,
-            albedo: 1.0,
-            g: 0.0,
-            perp_per_sr: None,
-            par_per_sr: None,
-            c_ext_um2: None,
-            c_sca_um2: None,
-            refinement: None,
-        }
+        TableColumn::phase_only(550.0, theta, phase, 1.0)
     }
 
     #[test]

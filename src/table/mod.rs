@@ -87,6 +87,31 @@ pub struct Refinement {
 }
 
 impl TableColumn {
+    /// A column that carries only a phase function on its grid and an albedo, for the code
+    /// that derives one column from another or builds one by hand: the efficiencies and g
+    /// are 0 (not known), and the polarised parts, cross-sections and refinement absent.
+    pub(crate) fn phase_only(
+        wavelength_nm: f64,
+        theta_rad: Vec<f64>,
+        phase_per_sr: Vec<f64>,
+        albedo: f64,
+    ) -> Self {
+        Self {
+            wavelength_nm,
+            theta_rad,
+            phase_per_sr,
+            q_ext: 0.0,
+            q_sca: 0.0,
+            albedo,
+            g: 0.0,
+            perp_per_sr: None,
+            par_per_sr: None,
+            c_ext_um2: None,
+            c_sca_um2: None,
+            refinement: None,
+        }
+    }
+
     /// Checks the column's invariants: equal lengths, ≥ 2 points, θ ascending from 0 to π,
     /// finite non-negative p, finite scalars.
     pub fn validate(&self) -> Result<()> {
@@ -357,18 +382,14 @@ mod tests {
     fn closed_form_integrals_match_quadrature() {
         // p = 1/(4π) constant integrates to 1 and has ⟨cos θ⟩ = 0.
         let iso = TableColumn {
-            wavelength_nm: 550.0,
-            theta_rad: vec![0.0, 0.3, 1.0, std::f64::consts::PI],
-            phase_per_sr: vec![1.0 / (4.0 * std::f64::consts::PI); 4],
             q_ext: 2.0,
             q_sca: 2.0,
-            albedo: 1.0,
-            g: 0.0,
-            perp_per_sr: None,
-            par_per_sr: None,
-            c_ext_um2: None,
-            c_sca_um2: None,
-            refinement: None,
+            ..TableColumn::phase_only(
+                550.0,
+                vec![0.0, 0.3, 1.0, std::f64::consts::PI],
+                vec![1.0 / (4.0 * std::f64::consts::PI); 4],
+                1.0,
+            )
         };
         assert!((iso.integral() - 1.0).abs() < 1e-15);
         assert!(iso.mean_cos().abs() < 1e-15);

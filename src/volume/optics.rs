@@ -134,20 +134,7 @@ impl Optics {
             theta.push(th);
             phase.push(t.phase(th));
         }
-        let column = TableColumn {
-            wavelength_nm: t.wavelength_nm(),
-            theta_rad: theta,
-            phase_per_sr: phase,
-            q_ext: 0.0,
-            q_sca: 0.0,
-            albedo: self.albedo,
-            g: 0.0,
-            perp_per_sr: None,
-            par_per_sr: None,
-            c_ext_um2: None,
-            c_sca_um2: None,
-            refinement: None,
-        };
+        let column = TableColumn::phase_only(t.wavelength_nm(), theta, phase, self.albedo);
         // f against the original's own normalisation M (1 for a normalised table).
         let kept = column.integral() / t.normalisation();
         let f = (1.0 - kept).clamp(0.0, 1.0);
