@@ -173,7 +173,15 @@ struct Setup {
 }
 
 impl Setup {
-    fn new(table: &DropletTable) -> Result<Self> {
+    /// The samplers and test functions for `table`, after checking that `samples` is at
+    /// least `min_samples`.
+    fn new(table: &DropletTable, samples: usize, min_samples: usize) -> Result<Self> {
+        if samples < min_samples {
+            return Err(Error::InvalidInput {
+                name: "samples",
+                reason: format!("need at least {min_samples}, got {samples}"),
+            });
+        }
         let samplers = PhaseSampler::for_table(table)?;
         let mid = table.columns.len() / 2;
         let col = &table.columns[mid];
@@ -192,18 +200,12 @@ impl Setup {
 
 /// The study on a table with samplers per column, `samples` per row.
 pub fn variance_study(table: &DropletTable, samples: usize, seed: u64) -> Result<Vec<VarianceRow>> {
-    if samples < 2 {
-        return Err(Error::InvalidInput {
-            name: "samples",
-            reason: format!("need at least 2, got {samples}"),
-        });
-    }
     let Setup {
         samplers,
         mid,
         functions,
         naive,
-    } = Setup::new(table)?;
+    } = Setup::new(table, samples, 2)?;
     let col = &table.columns[mid];
     let visible = VisibleWavelengths::new()?;
     let wl = table.wavelengths_nm();
@@ -241,18 +243,12 @@ pub type ErrorCurve = (String, String, Vec<(usize, f64, f64)>);
 /// (function, sampler) of the monochromatic rows: the error-against-samples curves of the
 /// variance figure, with the standard error √(var/N) of the full run beside each point.
 pub fn running_errors(table: &DropletTable, samples: usize, seed: u64) -> Result<Vec<ErrorCurve>> {
-    if samples < 10 {
-        return Err(Error::InvalidInput {
-            name: "samples",
-            reason: format!("need at least 10, got {samples}"),
-        });
-    }
     let Setup {
         samplers,
         mid,
         functions,
         naive,
-    } = Setup::new(table)?;
+    } = Setup::new(table, samples, 10)?;
     let col = &table.columns[mid];
     let mut out = Vec::new();
     for (fi, f) in functions.into_iter().enumerate() {
