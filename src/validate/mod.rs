@@ -144,15 +144,9 @@ impl Check {
         value: f64,
         tolerance: f64,
     ) -> Self {
-        let difference = value - reference;
-        Self {
-            reference,
-            value,
-            difference,
-            tolerance,
-            pass: difference.abs() <= tolerance,
-            ..Self::base(section, name)
-        }
+        Self::compared(section, name.into(), reference, value, tolerance, |d| {
+            d.abs() <= tolerance
+        })
     }
 
     /// A measured departure: passes when |value − reference| > threshold, i.e. when the
@@ -164,14 +158,30 @@ impl Check {
         value: f64,
         threshold: f64,
     ) -> Self {
+        let name = format!("measured: {}", name.into());
+        Self::compared(section, name, reference, value, threshold, |d| {
+            d.abs() > threshold
+        })
+    }
+
+    /// A comparison of `value` with `reference`: the difference value − reference, the
+    /// tolerance (or threshold) beside it, and `pass` of the difference as the outcome.
+    fn compared(
+        section: Section,
+        name: String,
+        reference: f64,
+        value: f64,
+        tolerance: f64,
+        pass: impl FnOnce(f64) -> bool,
+    ) -> Self {
         let difference = value - reference;
         Self {
             reference,
             value,
             difference,
-            tolerance: threshold,
-            pass: difference.abs() > threshold,
-            ..Self::base(section, format!("measured: {}", name.into()))
+            tolerance,
+            pass: pass(difference),
+            ..Self::base(section, name)
         }
     }
 
