@@ -49,7 +49,8 @@ use crate::scatter::model::{
 /// at x = 1000, m = 1.333, 0.2–5°, the log-rms ratio is 0.50 coherent and 0.90 with the
 /// diffraction added incoherently); at large angles the Fraunhofer tail is weak (< 1% of
 /// the intensity for x ≥ 1000) but its ripple is not in the sphere's true pattern (see
-/// [`diffraction_intensity`]; at 10–20° it costs 0.12 against 0.10 without diffraction).
+/// [`diffraction_intensity`](super::diffraction_intensity); at 10–20° it costs 0.12 against
+/// 0.10 without diffraction).
 ///
 /// Near a caustic of order p (within [`Geometric::caustic_window_rad`] of its rainbow, of 0
 /// or of π) the stationary-phase amplitude is invalid; that order is then added
