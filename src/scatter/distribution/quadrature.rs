@@ -137,9 +137,10 @@ impl SizeDistribution {
     /// midpoint rule does, O(radii⁻²), where the Gauss rule is exact to rounding; and its
     /// number moments are estimates, so cross-sections per drop come from the Gauss rule
     /// ([`size_average_with_rule`](super::size_average_with_rule)). The shares come from
-    /// the area-weighted cumulative distribution, integrated by the trapezoid rule on 2¹⁴ points in ln r and inverted
-    /// exactly between them (the radii agree with the closed-form quantiles to 4×10⁻⁷ for gamma
-    /// and 6×10⁻⁸ for a lognormal of 100 % spread, tests/distribution.rs).
+    /// the area-weighted cumulative distribution, integrated by the trapezoid rule on 2¹⁴
+    /// points in ln r and inverted exactly between them (the radii agree with the closed-form
+    /// quantiles to 4×10⁻⁷ for gamma and 6×10⁻⁸ for a lognormal of 100 % spread,
+    /// tests/distribution.rs).
     pub fn equal_area(&self, radii: usize) -> Result<RadiusQuadrature> {
         let gauss = self.quadrature(radii)?;
         if matches!(self.shape()?, Shape::Mono(_)) {
