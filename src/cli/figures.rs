@@ -4,8 +4,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use droplet::plot::curves::{
+    bow_models, degree_grid, figure3_bucket_means, histogram_by_angle, mie_phase_curves,
+    model_curves, ray_histogram,
+};
 use droplet::plot::{LineChart, PALETTE, Series};
-use droplet::scatter::mie::{MieCase, solve_spectrum};
 use droplet::water::{IndexModel, Water};
 
 use super::args::CliError;
@@ -54,27 +57,18 @@ fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     let water = Water::new(IndexModel::Iapws, 20.0).map_err(lib)?;
     let wavelengths = [450.0, 550.0, 650.0];
     let colours = [PALETTE[2], PALETTE[3], PALETTE[5]];
-    let cases: Vec<MieCase> = wavelengths
-        .iter()
-        .map(|&wl| {
-            Ok(MieCase {
-                x: droplet::size_parameter(500.0, wl),
-                m: water.index(wl).map_err(lib)?,
-            })
-        })
-        .collect::<Result<_, CliError>>()?;
     let full_deg: Vec<f64> = (0..=18000).map(|i| i as f64 * 0.01).collect();
     let zoom_deg: Vec<f64> = (0..=4000).map(|i| 125.0 + i as f64 * 0.005).collect();
-    let rad = |d: &[f64]| d.iter().map(|v| v.to_radians()).collect::<Vec<f64>>();
-    let full = solve_spectrum(&cases, &rad(&full_deg)).map_err(lib)?;
-    let zoom = solve_spectrum(&cases, &rad(&zoom_deg)).map_err(lib)?;
-    let series = |sols: &[droplet::scatter::mie::MieSpectrum], x: &[f64]| -> Vec<Series> {
-        sols.iter()
+    let full = mie_phase_curves(&water, 500.0, &wavelengths, &full_deg).map_err(lib)?;
+    let zoom = mie_phase_curves(&water, 500.0, &wavelengths, &zoom_deg).map_err(lib)?;
+    let series = |curves: &[Vec<f64>], x: &[f64]| -> Vec<Series> {
+        curves
+            .iter()
             .zip(wavelengths.iter().zip(colours))
             .map(|(s, (wl, c))| Series {
                 label: format!("{wl:.0} nm"),
                 x: x.to_vec(),
-                y: s.phase_per_sr.clone(),
+                y: s.clone(),
                 rgb: c,
                 dashed: false,
                 width: 1,
@@ -112,32 +106,20 @@ fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
 /// Every model at 550 nm for a = 500 µm (0–180° and the bows), and the ray-shooting
 /// histogram in cos θ with the analytic curve over it (the paper's Figure 3).
 fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
-    use droplet::scatter::airy::AiryModel;
-    use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
-    use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
-    use droplet::scatter::ray_mc::{Polarisation, RayMc};
+    use droplet::scatter::model::Droplet;
 
     let water = Water::new(IndexModel::Iapws, 20.0).map_err(lib)?;
     let wl = 550.0;
     let drop = Droplet::new(500.0, wl, water.index(wl).map_err(lib)?).map_err(lib)?;
-    // Drawn in this order: the smooth geometric curve last, over the oscillating ones.
-    type Styled = (Box<dyn ScatteringModel>, (u8, u8, u8), u32);
-    let models: Vec<Styled> = vec![
-        (Box::new(MieModel), PALETTE[0], 1),
-        (
-            Box::new(GeometricInterference::new(10, GeometricTerms::ALL).map_err(lib)?),
-            PALETTE[2],
-            1,
-        ),
-        (Box::new(AiryModel::new(10).map_err(lib)?), PALETTE[3], 1),
-        (
-            Box::new(Geometric::new(10, GeometricTerms::ALL).map_err(lib)?),
-            PALETTE[1],
-            2,
-        ),
+    let models = bow_models().map_err(lib)?;
+    // Colour and width per model, in bow_models' order.
+    let styles = [
+        (PALETTE[0], 1),
+        (PALETTE[2], 1),
+        (PALETTE[3], 1),
+        (PALETTE[1], 2),
     ];
-    let rays = RayMc::new(4_000_000, 3600, 1, Polarisation::Unpolarised).map_err(lib)?;
-    let hist = rays.run(&drop).map_err(lib)?;
+    let hist = ray_histogram(&drop, 4_000_000, 3600).map_err(lib)?;
     let mut written = Vec::new();
     for (name, lo, hi, step, y_range, title) in [
         (
@@ -157,32 +139,21 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             "The bows by model: ray optics jumps at the Descartes angles, Airy and interference do not",
         ),
     ] {
-        let deg: Vec<f64> = (0..=((hi - lo) / step).round() as usize)
-            .map(|i| lo + i as f64 * step)
-            .collect();
-        let theta: Vec<f64> = deg.iter().map(|d: &f64| d.to_radians()).collect();
+        let deg = degree_grid(lo, hi, step);
+        let curves = model_curves(&models, &drop, &deg).map_err(lib)?;
         let mut series = Vec::new();
-        for (m, c, w) in &models {
-            let i = m.intensities(&drop, &theta).map_err(lib)?;
+        for ((m, y), (c, w)) in models.iter().zip(curves).zip(styles) {
             series.push(Series {
                 label: m.name(),
                 x: deg.clone(),
-                y: i.unpolarised(),
-                rgb: *c,
+                y,
+                rgb: c,
                 dashed: false,
-                width: *w,
+                width: w,
             });
         }
         // ray-mc buckets, plotted at their centres in θ.
-        let edges = &hist.bucket_edges_cos;
-        let (mut xs, mut ys) = (Vec::new(), Vec::new());
-        for b in (0..hist.counts.len()).rev() {
-            let centre = (0.5 * (edges[b] + edges[b + 1])).acos().to_degrees();
-            if (lo..=hi).contains(&centre) {
-                xs.push(centre);
-                ys.push(hist.intensity[b]);
-            }
-        }
+        let (xs, ys) = histogram_by_angle(&hist, lo, hi);
         series.push(Series {
             label: "ray-mc (4e6 rays, 3600 buckets in cos θ)".into(),
             x: xs,
@@ -206,23 +177,7 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         written.push(path);
     }
     // Figure 3 analogue: intensity against cos θ, histogram and analytic bucket means.
-    let geometric = Geometric::new(50, GeometricTerms::ABSORPTION_ONLY).map_err(lib)?;
-    let edges_rad: Vec<f64> = hist
-        .bucket_edges_cos
-        .iter()
-        .rev()
-        .map(|c| c.clamp(-1.0, 1.0).acos())
-        .collect();
-    let analytic = geometric
-        .bucket_intensities(&drop, &edges_rad)
-        .map_err(lib)?
-        .unpolarised();
-    let centres: Vec<f64> = (0..hist.counts.len())
-        .map(|b| 0.5 * (hist.bucket_edges_cos[b] + hist.bucket_edges_cos[b + 1]))
-        .collect();
-    let analytic_by_cos: Vec<f64> = (0..hist.counts.len())
-        .map(|b| analytic[hist.counts.len() - 1 - b])
-        .collect();
+    let (centres, analytic_by_cos) = figure3_bucket_means(&drop, &hist).map_err(lib)?;
     let path = dir.join("ray_mc_figure3.png");
     LineChart {
         title: "The paper's Figure 3: rays counted in equal buckets of cos θ, a = 500 µm, 550 nm"

@@ -10,6 +10,7 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+pub mod curves;
 pub mod lee;
 
 use crate::error::{Error, Result};
