@@ -624,9 +624,23 @@ pub struct SampleArgs {
     pub samples: String,
     #[command(flatten)]
     pub seed: SeedArg,
+    #[command(flatten)]
+    pub json: JsonArg,
+}
+
+/// `--json`, shared by the commands that print one table.
+#[derive(clap::Args, Debug)]
+pub struct JsonArg {
     /// Print one JSON object instead of a table.
     #[arg(long)]
-    pub json: bool,
+    json: bool,
+}
+
+impl JsonArg {
+    /// Whether `--json` was given.
+    pub fn on(&self) -> bool {
+        self.json
+    }
 }
 
 /// A value as one line of JSON, for `--json`.
@@ -645,6 +659,12 @@ pub struct WaterSpectrumArgs {
 }
 
 impl WaterSpectrumArgs {
+    /// The library's parameter names and these flags, for [`CliError::from_library`].
+    pub const FLAGS: &[(&str, &str)] = &[
+        ("wavelength_nm", "--wavelengths-nm"),
+        ("temperature_c", "--temperature-c"),
+    ];
+
     /// The wavelengths (nm) and the temperature (°C), each checked.
     pub fn parse(&self) -> Result<(Vec<f64>, f64), CliError> {
         let wl = list(

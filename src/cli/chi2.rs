@@ -82,7 +82,7 @@ pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
         pass,
     };
     let code = if pass { 0 } else { 1 };
-    if a.run.json {
+    if a.run.json.on() {
         let text = json_line(&out)?;
         return Ok((text, code));
     }

@@ -52,6 +52,29 @@ fn ensure_dir(dir: &Path) -> Result<(), CliError> {
         .map_err(|e| CliError::flag("--out-dir", format!("cannot create {}: {e}", dir.display())))
 }
 
+/// Writes a chart of `series` against the scattering angle θ in degrees, log y, `w × h` pixels.
+fn angle_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    series: Vec<Series>,
+    (w, h): (u32, u32),
+) -> Result<(), CliError> {
+    LineChart {
+        title: title.into(),
+        x_label: "scattering angle θ (deg)".into(),
+        y_label: y_label.into(),
+        x_range,
+        y_range,
+        log_y: true,
+        series,
+    }
+    .write_png(path, w, h)
+    .map_err(lib)
+}
+
 /// Mie phase function of a 500 µm drop at three wavelengths: 0–180° (log) and the bows.
 fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     let water = Water::new(IndexModel::Iapws, 20.0).map_err(lib)?;
@@ -75,32 +98,39 @@ fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             })
             .collect()
     };
-    let a = dir.join("mie_phase_500um.png");
-    LineChart {
-        title: "Lorenz–Mie phase function, a = 500 µm water drop (IAPWS, 20 °C)".into(),
-        x_label: "scattering angle θ (deg)".into(),
-        y_label: "p(θ) (1/sr)".into(),
-        x_range: (0.0, 180.0),
-        y_range: (1e-4, 1e7),
-        log_y: true,
-        series: series(&full, &full_deg),
+    let mut written = Vec::new();
+    for (name, title, x_range, y_range, curves, deg) in [
+        (
+            "mie_phase_500um.png",
+            "Lorenz–Mie phase function, a = 500 µm water drop (IAPWS, 20 °C)",
+            (0.0, 180.0),
+            (1e-4, 1e7),
+            &full,
+            &full_deg,
+        ),
+        (
+            "mie_bows_500um.png",
+            "The bows of a 500 µm drop: secondary (~129°), Alexander's band, primary (~138°)",
+            (125.0, 145.0),
+            (1e-4, 0.3),
+            &zoom,
+            &zoom_deg,
+        ),
+    ] {
+        let path = dir.join(name);
+        let s = series(curves, deg);
+        angle_chart(
+            &path,
+            title,
+            "p(θ) (1/sr)",
+            x_range,
+            y_range,
+            s,
+            (1000, 620),
+        )?;
+        written.push(path);
     }
-    .write_png(&a, 1000, 620)
-    .map_err(lib)?;
-    let b = dir.join("mie_bows_500um.png");
-    LineChart {
-        title: "The bows of a 500 µm drop: secondary (~129°), Alexander's band, primary (~138°)"
-            .into(),
-        x_label: "scattering angle θ (deg)".into(),
-        y_label: "p(θ) (1/sr)".into(),
-        x_range: (125.0, 145.0),
-        y_range: (1e-4, 0.3),
-        log_y: true,
-        series: series(&zoom, &zoom_deg),
-    }
-    .write_png(&b, 1000, 620)
-    .map_err(lib)?;
-    Ok(vec![a, b])
+    Ok(written)
 }
 
 /// Every model at 550 nm for a = 500 µm (0–180° and the bows), and the ray-shooting
@@ -162,18 +192,16 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             dashed: true,
             width: 1,
         });
-        let path = dir.join(name);
-        LineChart {
-            title: title.into(),
-            x_label: "scattering angle θ (deg)".into(),
-            y_label: "(|S1|² + |S2|²)/(2x²) = dσ/dΩ / a² (1/sr)".into(),
-            x_range: (lo, hi),
+        let (path, y_label) = (dir.join(name), "(|S1|² + |S2|²)/(2x²) = dσ/dΩ / a² (1/sr)");
+        angle_chart(
+            &path,
+            title,
+            y_label,
+            (lo, hi),
             y_range,
-            log_y: true,
             series,
-        }
-        .write_png(&path, 1100, 680)
-        .map_err(lib)?;
+            (1100, 680),
+        )?;
         written.push(path);
     }
     // Figure 3 analogue: intensity against cos θ, histogram and analytic bucket means.
@@ -264,18 +292,16 @@ fn table_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 }
             })
             .collect();
-        let path = dir.join(name);
-        LineChart {
-            title: title.into(),
-            x_label: "scattering angle θ (deg)".into(),
-            y_label: "p(θ) (1/sr)".into(),
-            x_range: (lo, hi),
+        let (path, y_label) = (dir.join(name), "p(θ) (1/sr)");
+        angle_chart(
+            &path,
+            title,
+            y_label,
+            (lo, hi),
             y_range,
-            log_y: true,
             series,
-        }
-        .write_png(&path, 1100, 680)
-        .map_err(lib)?;
+            (1100, 680),
+        )?;
         written.push(path);
     }
     let lee = LeeSpec {
@@ -514,17 +540,27 @@ fn volume_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         PALETTE[1],
     );
     s1.push(zero(0.0, 9.0));
-    let top = LineChart {
-        title: "Paper's path cut: bias of L(μ = 0.5), semi-infinite, ω = 0.99, planar light".into(),
-        x_label: "log2 K (maximum scattering events)".into(),
-        y_label: "estimate / exact − 1".into(),
-        x_range: (0.0, 9.0),
-        y_range: (-0.8, 0.1),
-        log_y: false,
-        series: s1,
-    }
-    .render(1000, 460)
-    .map_err(lib)?;
+    // One panel of the stacked figure: relative bias, linear axes, 1000 × 460 pixels.
+    let panel = |title: &str, x_label: &str, x_range, y_range, series| {
+        LineChart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: "estimate / exact − 1".into(),
+            x_range,
+            y_range,
+            log_y: false,
+            series,
+        }
+        .render(1000, 460)
+        .map_err(lib)
+    };
+    let top = panel(
+        "Paper's path cut: bias of L(μ = 0.5), semi-infinite, ω = 0.99, planar light",
+        "log2 K (maximum scattering events)",
+        (0.0, 9.0),
+        (-0.8, 0.1),
+        s1,
+    )?;
     let mut s2 = band(
         &pick("light_bias"),
         &|b| b,
@@ -538,17 +574,13 @@ fn volume_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         PALETTE[3],
     ));
     s2.push(zero(0.0, 0.8));
-    let bottom = LineChart {
-        title: "Paper's bias toward the light: same scene, Russian roulette, no cut".into(),
-        x_label: "b (probability of bouncing toward the light)".into(),
-        y_label: "estimate / exact − 1".into(),
-        x_range: (0.0, 0.8),
-        y_range: (-0.15, 0.3),
-        log_y: false,
-        series: s2,
-    }
-    .render(1000, 460)
-    .map_err(lib)?;
+    let bottom = panel(
+        "Paper's bias toward the light: same scene, Russian roulette, no cut",
+        "b (probability of bouncing toward the light)",
+        (0.0, 0.8),
+        (-0.15, 0.3),
+        s2,
+    )?;
     let mut rgb = top;
     rgb.extend(bottom);
     let path = dir.join("estimator_bias.png");
@@ -597,34 +629,22 @@ fn render_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         out.film.write_png(&path, &tone).map_err(lib)?;
         Ok(path)
     };
-    let mut written = Vec::new();
     let rain = RainbowScene::default().build(&|| {}).map_err(lib)?;
-    written.push(shot(
-        &rain,
-        Integrator::Single(rain.single_scatter()),
-        (480, 270, 8),
-        99.5,
-        "rainbow.png",
-    )?);
     let fog = FogbowScene::default().build(&|| {}).map_err(lib)?;
-    written.push(shot(
-        &fog,
-        Integrator::Single(fog.single_scatter()),
-        (480, 270, 8),
-        99.5,
-        "fogbow.png",
-    )?);
     let cloud = CloudScene::default().build(&|| {}).map_err(lib)?;
+    let mut written = Vec::new();
+    for (scene, size, name) in [
+        (&rain, (480, 270, 8), "rainbow.png"),
+        (&fog, (480, 270, 8), "fogbow.png"),
+        (&cloud, (240, 135, 128), "cloud_single.png"),
+    ] {
+        let single = Integrator::Single(scene.single_scatter());
+        written.push(shot(scene, single, size, 99.5, name)?);
+    }
+    let path = Integrator::Path(PathTracer::default());
     written.push(shot(
         &cloud,
-        Integrator::Single(cloud.single_scatter()),
-        (240, 135, 128),
-        99.5,
-        "cloud_single.png",
-    )?);
-    written.push(shot(
-        &cloud,
-        Integrator::Path(PathTracer::default()),
+        path,
         (240, 135, 512),
         95.0,
         "cloud_multiple.png",

@@ -8,7 +8,9 @@ use droplet::scatter::mie::{self, Mie};
 use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 
-use super::args::{CliError, TemperatureArg, fmt_num, index, json_line, list, number_in, table};
+use super::args::{
+    CliError, JsonArg, TemperatureArg, fmt_num, index, json_line, list, number_in, table,
+};
 
 /// The flags of `droplet mie` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -43,9 +45,8 @@ pub struct MieArgs {
     /// (ends included).
     #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
     angles_deg: String,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
 const FLAGS: &[(&str, &str)] = &[
@@ -149,7 +150,7 @@ pub fn run(a: &MieArgs) -> Result<String, CliError> {
         s2: s2.iter().map(|c| [c.re, c.im]).collect(),
         phase_per_sr: phase,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
     let rows: Vec<Vec<String>> = (0..out.angles_deg.len())

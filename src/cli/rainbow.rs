@@ -5,7 +5,7 @@ use droplet::error::Range;
 use droplet::scatter::geometric::{rainbow_angle_rad, rainbow_incidence_rad};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, WaterSpectrumArgs, json_line, list, table};
+use super::args::{CliError, JsonArg, WaterSpectrumArgs, json_line, list, table};
 
 /// The flags of `droplet rainbow-angles` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -20,15 +20,11 @@ pub struct RainbowArgs {
         value_name = "LIST"
     )]
     orders: String,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
-const FLAGS: &[(&str, &str)] = &[
-    ("wavelength_nm", "--wavelengths-nm"),
-    ("temperature_c", "--temperature-c"),
-];
+const FLAGS: &[(&str, &str)] = WaterSpectrumArgs::FLAGS;
 
 #[derive(serde::Serialize)]
 struct Order {
@@ -94,7 +90,7 @@ pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
         temperature_c: t,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
     let mut header = vec!["λ_nm".to_string(), "n".to_string()];

@@ -43,7 +43,7 @@ pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
     };
     let rows = variance_study(&t, samples, seed).map_err(|e| CliError::flag("--samples", e))?;
     let out = Output { rows };
-    if a.run.json {
+    if a.run.json.on() {
         return json_line(&out);
     }
     let body: Vec<Vec<String>> = out

@@ -3,7 +3,7 @@
 use clap::Args;
 use droplet::water::Water;
 
-use super::args::{CliError, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table};
+use super::args::{CliError, JsonArg, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table};
 
 /// The flags of `droplet water` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -13,15 +13,11 @@ pub struct WaterArgs {
     /// Formula for the real part n.
     #[arg(long, value_enum, default_value = "iapws")]
     model: WaterModelArg,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
-const FLAGS: &[(&str, &str)] = &[
-    ("wavelength_nm", "--wavelengths-nm"),
-    ("temperature_c", "--temperature-c"),
-];
+const FLAGS: &[(&str, &str)] = WaterSpectrumArgs::FLAGS;
 
 #[derive(serde::Serialize)]
 struct Row {
@@ -58,7 +54,7 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
         temperature_c: t,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
     let body: Vec<Vec<String>> = out
