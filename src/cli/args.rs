@@ -249,6 +249,12 @@ pub fn fmt_num(v: f64) -> String {
     }
 }
 
+/// [`table`] of `rows`, one line of cells per row from `cells`.
+pub fn table_of<R>(header: &[&str], rows: &[R], cells: impl Fn(&R) -> Vec<String>) -> String {
+    let body: Vec<Vec<String>> = rows.iter().map(cells).collect();
+    table(header, &body)
+}
+
 /// Right-aligns a table with a header row.
 pub fn table(header: &[&str], rows: &[Vec<String>]) -> String {
     let mut width: Vec<usize> = header.iter().map(|h| h.chars().count()).collect();

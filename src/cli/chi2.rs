@@ -90,20 +90,15 @@ pub fn run(a: &Chi2Args) -> Result<(String, i32), CliError> {
         "chi-square of the importance sampler, {} samples per wavelength, α = 0.01 (Šidák over {k}: α' = {:.2e})\n",
         samples, out.alpha_corrected
     );
-    let body: Vec<Vec<String>> = out
-        .rows
-        .iter()
-        .map(|r| {
-            vec![
-                format!("{:.1}", r.wavelength_nm),
-                r.statistic.map_or("inf".into(), |v| format!("{v:.1}")),
-                format!("{}", r.dof),
-                format!("{:.4}", r.p_value),
-                if r.pass { "pass".into() } else { "FAIL".into() },
-            ]
-        })
-        .collect();
-    text += &super::args::table(&["λ_nm", "χ²", "dof", "p", ""], &body);
+    text += &super::args::table_of(&["λ_nm", "χ²", "dof", "p", ""], &out.rows, |r| {
+        vec![
+            format!("{:.1}", r.wavelength_nm),
+            r.statistic.map_or("inf".into(), |v| format!("{v:.1}")),
+            format!("{}", r.dof),
+            format!("{:.4}", r.p_value),
+            if r.pass { "pass".into() } else { "FAIL".into() },
+        ]
+    });
     text += &format!(
         "eval/pdf: max relative deviation from 1 = {:.2e}\n{}\n",
         out.eval_pdf_max_rel_diff,

@@ -5,7 +5,7 @@ use droplet::error::Range;
 use droplet::scatter::geometric::{rainbow_angle_rad, rainbow_incidence_rad};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, JsonArg, WaterSpectrumArgs, json_line, list, table};
+use super::args::{CliError, JsonArg, WaterSpectrumArgs, json_line, list, table_of};
 
 /// The flags of `droplet rainbow-angles` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -98,22 +98,18 @@ pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
         header.push(format!("θ_p{p}_deg"));
         header.push(format!("θi_p{p}_deg"));
     }
-    let body: Vec<Vec<String>> = out
-        .rows
-        .iter()
-        .map(|r| {
-            let mut v = vec![format!("{:.1}", r.wavelength_nm), format!("{:.6}", r.n)];
-            for o in &r.orders {
-                v.push(format!("{:.4}", o.theta_deg));
-                v.push(format!("{:.4}", o.incidence_deg));
-            }
-            v
-        })
-        .collect();
     let header_refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    let body = table_of(&header_refs, &out.rows, |r| {
+        let mut v = vec![format!("{:.1}", r.wavelength_nm), format!("{:.6}", r.n)];
+        for o in &r.orders {
+            v.push(format!("{:.4}", o.theta_deg));
+            v.push(format!("{:.4}", o.incidence_deg));
+        }
+        v
+    });
     Ok(format!(
         "Descartes rainbow angles, water at {t} °C (IAPWS): θ is the scattering angle (the bow's radius \
          seen from the antisolar point is 180° − θ), θi the incidence angle of the rainbow ray\n{}",
-        table(&header_refs, &body)
+        body
     ))
 }

@@ -6,7 +6,7 @@ use clap::Args;
 use droplet::error::Range;
 use droplet::sampling::variance::variance_study;
 
-use super::args::{CliError, SampleArgs, fmt_num, json_line, read_table, table, whole};
+use super::args::{CliError, SampleArgs, fmt_num, json_line, read_table, table_of, whole};
 
 /// The flags of `droplet variance` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -46,34 +46,27 @@ pub fn run(a: &VarianceArgs) -> Result<String, CliError> {
     if a.run.json.on() {
         return json_line(&out);
     }
-    let body: Vec<Vec<String>> = out
-        .rows
-        .iter()
-        .map(|r| {
-            vec![
-                r.function.clone(),
-                r.sampler.clone(),
-                fmt_num(r.estimate),
-                fmt_num(r.reference),
-                format!("{:.3e}", r.variance_per_sample),
-                format!("{:.1}", r.ns_per_sample),
-                format!("{:.3e}", r.efficiency),
-            ]
-        })
-        .collect();
+    let header = [
+        "function",
+        "sampler",
+        "estimate",
+        "reference",
+        "variance",
+        "ns",
+        "efficiency",
+    ];
+    let body = table_of(&header, &out.rows, |r| {
+        vec![
+            r.function.clone(),
+            r.sampler.clone(),
+            fmt_num(r.estimate),
+            fmt_num(r.reference),
+            format!("{:.3e}", r.variance_per_sample),
+            format!("{:.1}", r.ns_per_sample),
+            format!("{:.3e}", r.efficiency),
+        ]
+    });
     Ok(format!(
-        "variance per sample, time per sample and efficiency 1/(variance × time), {samples} samples per row\n{}",
-        table(
-            &[
-                "function",
-                "sampler",
-                "estimate",
-                "reference",
-                "variance",
-                "ns",
-                "efficiency"
-            ],
-            &body
-        )
+        "variance per sample, time per sample and efficiency 1/(variance × time), {samples} samples per row\n{body}"
     ))
 }

@@ -3,7 +3,9 @@
 use clap::Args;
 use droplet::water::Water;
 
-use super::args::{CliError, JsonArg, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table};
+use super::args::{
+    CliError, JsonArg, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table_of,
+};
 
 /// The flags of `droplet water` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -57,21 +59,16 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
     if a.json.on() {
         return json_line(&out);
     }
-    let body: Vec<Vec<String>> = out
-        .rows
-        .iter()
-        .map(|r| {
-            vec![
-                format!("{:.1}", r.wavelength_nm),
-                format!("{:.8}", r.n),
-                format!("{:.3e}", r.k),
-            ]
-        })
-        .collect();
+    let body = table_of(&["wavelength_nm", "n", "k"], &out.rows, |r| {
+        vec![
+            format!("{:.1}", r.wavelength_nm),
+            format!("{:.8}", r.n),
+            format!("{:.3e}", r.k),
+        ]
+    });
     Ok(format!(
-        "water, model {}, {} °C (k: Hale & Querry 1973)\n{}",
+        "water, model {}, {} °C (k: Hale & Querry 1973)\n{body}",
         out.model,
         fmt_num(t),
-        table(&["wavelength_nm", "n", "k"], &body)
     ))
 }
