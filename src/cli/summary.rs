@@ -204,12 +204,14 @@ pub fn run() -> Result<String, CliError> {
         .run(&|_| {})
         .map_err(lib)?;
     let want = 0.28616 / PI;
-    let z = (r.radiance_up - want) / r.stderr.radiance_up;
-    transport_pass &= z.abs() <= 3.0;
-    lines.push(format!(
-        "  van de Hulst Table 12, L(0.5)/E: {:.5} ± {:.1e} against {want:.5} ({z:+.1} σ)",
-        r.radiance_up, r.stderr.radiance_up
-    ));
+    let (got, err) = (r.radiance_up, r.stderr.radiance_up);
+    transport_pass &= sigma_line(
+        &mut lines,
+        "van de Hulst Table 12, L(0.5)/E",
+        got,
+        err,
+        want,
+    );
     bar.inc(1);
     // Chandrasekhar: semi-infinite, ω 0.9, R(μ₀ = 1) = 1 − H(1)√(1 − ω).
     let r = slab(0.9, f64::INFINITY, Phase::Isotropic, 1.0)
@@ -219,12 +221,9 @@ pub fn run() -> Result<String, CliError> {
         .map_err(lib)?
         .reflectance(1.0)
         .map_err(lib)?;
-    let z = (r.reflectance - want) / r.stderr.reflectance;
-    transport_pass &= z.abs() <= 3.0;
-    lines.push(format!(
-        "  Chandrasekhar H, semi-infinite ω = 0.9, R(1): {:.5} ± {:.1e} against {want:.5} ({z:+.1} σ)",
-        r.reflectance, r.stderr.reflectance
-    ));
+    let (got, err) = (r.reflectance, r.stderr.reflectance);
+    let label = "Chandrasekhar H, semi-infinite ω = 0.9, R(1)";
+    transport_pass &= sigma_line(&mut lines, label, got, err, want);
     bar.inc(1);
     // Energy in a conservative slab with the table's own 550 nm phase function.
     let col = table
@@ -343,4 +342,13 @@ pub fn run() -> Result<String, CliError> {
         ));
     }
     Ok(header + &out)
+}
+
+/// Adds the line "  label: got ± err against want (z σ)" and says whether |z| ≤ 3.
+fn sigma_line(lines: &mut Vec<String>, label: &str, got: f64, err: f64, want: f64) -> bool {
+    let z = (got - want) / err;
+    lines.push(format!(
+        "  {label}: {got:.5} ± {err:.1e} against {want:.5} ({z:+.1} σ)"
+    ));
+    z.abs() <= 3.0
 }
