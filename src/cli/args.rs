@@ -85,6 +85,30 @@ pub fn whole(flag: &str, s: &str, range: Range) -> Result<u64, CliError> {
     Ok(v as u64)
 }
 
+/// A list of whole numbers in `range`, read as [`list`] reads it.
+pub fn whole_list(flag: &str, s: &str, range: Range) -> Result<Vec<u64>, CliError> {
+    list(flag, s, range)?
+        .into_iter()
+        .map(|n| {
+            if n.fract() == 0.0 {
+                Ok(n as u64)
+            } else {
+                Err(CliError::flag(flag, format!("{n} is not a whole number")))
+            }
+        })
+        .collect()
+}
+
+/// `--radius-um`: a drop radius in the library's valid range.
+pub fn radius_um(s: &str) -> Result<f64, CliError> {
+    number_in("--radius-um", s, droplet::scatter::model::RADIUS_UM)
+}
+
+/// `--wavelengths-nm`: a list of positive vacuum wavelengths (the models narrow the range).
+pub fn wavelengths_nm(s: &str) -> Result<Vec<f64>, CliError> {
+    list("--wavelengths-nm", s, Range::open_closed(0.0, 1e7))
+}
+
 /// Checks, before any work, that the directory an output file goes into exists.
 pub fn output_dir_exists(flag: &str, path: &std::path::Path) -> Result<(), CliError> {
     let parent = path

@@ -9,7 +9,9 @@ use droplet::water::{IndexModel, Water};
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::args::{CliError, ModelArgs, index, json_line, list, number_in, table, temperature_c};
+use super::args::{
+    CliError, ModelArgs, index, json_line, list, radius_um, table, temperature_c, wavelengths_nm,
+};
 
 /// The flags of `droplet phase` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -174,16 +176,8 @@ fn row(model: &Model, drop: &Droplet, angles: &[f64]) -> Result<Row, CliError> {
 
 pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
     let model_spec = model(a)?;
-    let radius = number_in(
-        "--radius-um",
-        &a.radius_um,
-        droplet::scatter::model::RADIUS_UM,
-    )?;
-    let wl = list(
-        "--wavelengths-nm",
-        &a.wavelengths_nm,
-        Range::open_closed(0.0, 1e7),
-    )?;
+    let radius = radius_um(&a.radius_um)?;
+    let wl = wavelengths_nm(&a.wavelengths_nm)?;
     let angles = list("--angles-deg", &a.angles_deg, Range::closed(0.0, 180.0))?;
     let given: Option<Complex64> = a
         .index

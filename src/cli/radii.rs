@@ -9,7 +9,7 @@ use droplet::water::{IndexModel, Water};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use super::args::{CliError, json_line, list, number_in, whole};
+use super::args::{CliError, json_line, number_in, whole, whole_list};
 
 /// The flags of `droplet radii` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -79,19 +79,10 @@ pub fn run(a: &RadiiArgs) -> Result<String, CliError> {
         Range::closed(200.0, 1100.0),
     )?;
     let reference = whole("--reference", &a.reference, Range::closed(2.0, 1e5))? as usize;
-    let counts: Vec<usize> = list("--counts", &a.counts, Range::closed(1.0, 1e5))?
-        .iter()
-        .map(|&n| {
-            if n.fract() == 0.0 {
-                Ok(n as usize)
-            } else {
-                Err(CliError::flag(
-                    "--counts",
-                    format!("{n} is not a whole number"),
-                ))
-            }
-        })
-        .collect::<Result<_, _>>()?;
+    let counts: Vec<usize> = whole_list("--counts", &a.counts, Range::closed(1.0, 1e5))?
+        .into_iter()
+        .map(|n| n as usize)
+        .collect();
     let lib = |e: droplet::Error| {
         CliError::from_library(
             e,

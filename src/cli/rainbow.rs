@@ -5,7 +5,7 @@ use droplet::error::Range;
 use droplet::scatter::geometric::{rainbow_angle_rad, rainbow_incidence_rad};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, JsonArg, WaterSpectrumArgs, json_line, list, table_of};
+use super::args::{CliError, JsonArg, WaterSpectrumArgs, json_line, table_of, whole_list};
 
 /// The flags of `droplet rainbow-angles` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -48,19 +48,10 @@ struct Output {
 
 pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
     let (wl, t) = a.water.parse()?;
-    let orders: Vec<u32> = list("--orders", &a.orders, Range::closed(2.0, 1000.0))?
+    let orders: Vec<u32> = whole_list("--orders", &a.orders, Range::closed(2.0, 1000.0))?
         .into_iter()
-        .map(|p| {
-            if p.fract() == 0.0 {
-                Ok(p as u32)
-            } else {
-                Err(CliError::flag(
-                    "--orders",
-                    format!("{p} is not a whole number"),
-                ))
-            }
-        })
-        .collect::<Result<_, _>>()?;
+        .map(|p| p as u32)
+        .collect();
     let water = Water::new(IndexModel::Iapws, t).map_err(|e| CliError::from_library(e, FLAGS))?;
     let rows = wl
         .iter()

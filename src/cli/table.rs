@@ -9,7 +9,9 @@ use droplet::scatter::distribution::{RadiusRule, SizeDistribution};
 use droplet::table::{self, SunProfile, TableRecipe};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, IndexArgs, ModelArgs, list, number_in, output_dir_exists, whole};
+use super::args::{
+    CliError, IndexArgs, ModelArgs, number_in, output_dir_exists, radius_um, wavelengths_nm, whole,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
@@ -140,16 +142,8 @@ fn lib(e: droplet::Error) -> CliError {
 /// The recipe the flags describe, every value checked.
 fn recipe(a: &TableArgs) -> Result<TableRecipe, CliError> {
     let model = a.model.spec(3600)?;
-    let radius_um = number_in(
-        "--radius-um",
-        &a.radius_um,
-        droplet::scatter::model::RADIUS_UM,
-    )?;
-    let wavelengths_nm = list(
-        "--wavelengths-nm",
-        &a.wavelengths_nm,
-        Range::open_closed(0.0, 1e7),
-    )?;
+    let radius_um = radius_um(&a.radius_um)?;
+    let wavelengths_nm = wavelengths_nm(&a.wavelengths_nm)?;
     let tolerance = number_in("--tolerance", &a.tolerance, table::TOLERANCE)?;
     let sun = match a.sun {
         Some(SunArg::Point) => SunProfile::Point,
