@@ -706,6 +706,28 @@ impl WaterSpectrumArgs {
     }
 }
 
+/// `--tolerance` of a droplet table, shared by `droplet table` and `droplet render`.
+#[derive(clap::Args, Debug)]
+pub struct ToleranceArg {
+    /// Table tolerance: ∫ |p − p̂| dΩ allowed per wavelength between the model and the
+    /// table's interpolant, in (0, 1); relative, since ∫ p dΩ = 1. 1e-2 loses the secondary
+    /// bow.
+    #[arg(
+        long,
+        default_value = "1e-3",
+        allow_hyphen_values = true,
+        value_name = "TOL"
+    )]
+    tolerance: String,
+}
+
+impl ToleranceArg {
+    /// The tolerance, in (0, 1).
+    pub fn get(&self) -> Result<f64, CliError> {
+        number_in("--tolerance", &self.tolerance, droplet::table::TOLERANCE)
+    }
+}
+
 /// `--temperature-c`, water's temperature, shared by the commands that use water's index.
 #[derive(clap::Args, Debug)]
 pub struct TemperatureArg {

@@ -9,14 +9,15 @@ use droplet::render::renderer::{Integrator, RenderSettings, SPP, channel_exposur
 use droplet::render::scene::{CloudScene, FogbowScene, RainbowScene, RenderScene, TableSettings};
 use droplet::sampling::spectral::VISIBLE_NM;
 use droplet::spectrum::srgb::GamutMapping;
-use droplet::table::{DropletTable, TOLERANCE};
+use droplet::table::DropletTable;
 use droplet::volume::grid::DensityGrid;
 use droplet::volume::path::{PathTracer, SUN_GUIDING};
 use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    CliError, PaperArgs, SeedArg, list, number_in, output_dir_exists, read_table, whole,
+    CliError, PaperArgs, SeedArg, ToleranceArg, list, number_in, output_dir_exists, read_table,
+    whole,
 };
 
 /// The flags of `droplet render` (documented on the subcommand).
@@ -86,14 +87,8 @@ pub struct RenderArgs {
     /// Table wavelengths in nm, a list or start:stop:step within 380–780.
     #[arg(long, default_value = "380:780:20", value_name = "LIST")]
     wavelengths_nm: String,
-    /// Table tolerance ∫|p − p̂| dΩ per wavelength, in (0, 1). 1e-2 loses the secondary bow.
-    #[arg(
-        long,
-        default_value = "1e-3",
-        allow_hyphen_values = true,
-        value_name = "TOL"
-    )]
-    tolerance: String,
+    #[command(flatten)]
+    tolerance: ToleranceArg,
     /// Truncate the drops' forward diffraction peak inside this angle, degrees, 0 < D ≤ 10,
     /// into unscattered light; 0 keeps the exact Mie optics (default: the scene's, 2° for
     /// rain, 5° for fog and cloud).
@@ -237,7 +232,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         .transpose()?;
     let spectrum = TableSettings {
         wavelengths_nm: list("--wavelengths-nm", &a.wavelengths_nm, VISIBLE_NM)?,
-        tolerance: number_in("--tolerance", &a.tolerance, TOLERANCE)?,
+        tolerance: a.tolerance.get()?,
         ..TableSettings::default()
     };
     if spectrum.wavelengths_nm.windows(2).any(|w| w[1] <= w[0]) {

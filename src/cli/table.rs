@@ -10,7 +10,8 @@ use droplet::table::{self, SunProfile, TableRecipe};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    CliError, IndexArgs, ModelArgs, number_in, output_dir_exists, radius_um, wavelengths_nm, whole,
+    CliError, IndexArgs, ModelArgs, ToleranceArg, output_dir_exists, radius_um, wavelengths_nm,
+    whole,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -97,15 +98,8 @@ pub struct TableArgs {
         value_name = "LIST"
     )]
     wavelengths_nm: String,
-    /// ∫ |p − p̂| dΩ allowed per wavelength between the model and the table's interpolant,
-    /// in (0, 1); relative, since ∫ p dΩ = 1.
-    #[arg(
-        long,
-        default_value = "1e-3",
-        allow_hyphen_values = true,
-        value_name = "TOL"
-    )]
-    tolerance: String,
+    #[command(flatten)]
+    tolerance: ToleranceArg,
     #[command(flatten)]
     medium: IndexArgs,
     /// Values per wavelength for --format mitsuba.
@@ -144,7 +138,7 @@ fn recipe(a: &TableArgs) -> Result<TableRecipe, CliError> {
     let model = a.model.spec(3600)?;
     let radius_um = radius_um(&a.radius_um)?;
     let wavelengths_nm = wavelengths_nm(&a.wavelengths_nm)?;
-    let tolerance = number_in("--tolerance", &a.tolerance, table::TOLERANCE)?;
+    let tolerance = a.tolerance.get()?;
     let sun = match a.sun {
         Some(SunArg::Point) => SunProfile::Point,
         Some(SunArg::Disc) => SunProfile::Uniform,
