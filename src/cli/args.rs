@@ -85,6 +85,30 @@ pub fn whole(flag: &str, s: &str, range: Range) -> Result<u64, CliError> {
     Ok(v as u64)
 }
 
+/// A list of whole numbers in `range`, read as [`list`] reads it.
+pub fn whole_list(flag: &str, s: &str, range: Range) -> Result<Vec<u64>, CliError> {
+    list(flag, s, range)?
+        .into_iter()
+        .map(|n| {
+            if n.fract() == 0.0 {
+                Ok(n as u64)
+            } else {
+                Err(CliError::flag(flag, format!("{n} is not a whole number")))
+            }
+        })
+        .collect()
+}
+
+/// `--radius-um`: a drop radius in the library's valid range.
+pub fn radius_um(s: &str) -> Result<f64, CliError> {
+    number_in("--radius-um", s, droplet::scatter::model::RADIUS_UM)
+}
+
+/// `--wavelengths-nm`: a list of positive vacuum wavelengths (the models narrow the range).
+pub fn wavelengths_nm(s: &str) -> Result<Vec<f64>, CliError> {
+    list("--wavelengths-nm", s, Range::open_closed(0.0, 1e7))
+}
+
 /// Checks, before any work, that the directory an output file goes into exists.
 pub fn output_dir_exists(flag: &str, path: &std::path::Path) -> Result<(), CliError> {
     let parent = path
@@ -247,6 +271,12 @@ pub fn fmt_num(v: f64) -> String {
     } else {
         format!("{v:.6e}")
     }
+}
+
+/// [`table`] of `rows`, one line of cells per row from `cells`.
+pub fn table_of<R>(header: &[&str], rows: &[R], cells: impl Fn(&R) -> Vec<String>) -> String {
+    let body: Vec<Vec<String>> = rows.iter().map(cells).collect();
+    table(header, &body)
 }
 
 /// Right-aligns a table with a header row.
@@ -624,9 +654,23 @@ pub struct SampleArgs {
     pub samples: String,
     #[command(flatten)]
     pub seed: SeedArg,
+    #[command(flatten)]
+    pub json: JsonArg,
+}
+
+/// `--json`, shared by the commands that print one table.
+#[derive(clap::Args, Debug)]
+pub struct JsonArg {
     /// Print one JSON object instead of a table.
     #[arg(long)]
-    pub json: bool,
+    json: bool,
+}
+
+impl JsonArg {
+    /// Whether `--json` was given.
+    pub fn on(&self) -> bool {
+        self.json
+    }
 }
 
 /// A value as one line of JSON, for `--json`.
@@ -645,6 +689,12 @@ pub struct WaterSpectrumArgs {
 }
 
 impl WaterSpectrumArgs {
+    /// The library's parameter names and these flags, for [`CliError::from_library`].
+    pub const FLAGS: &[(&str, &str)] = &[
+        ("wavelength_nm", "--wavelengths-nm"),
+        ("temperature_c", "--temperature-c"),
+    ];
+
     /// The wavelengths (nm) and the temperature (°C), each checked.
     pub fn parse(&self) -> Result<(Vec<f64>, f64), CliError> {
         let wl = list(
@@ -653,6 +703,28 @@ impl WaterSpectrumArgs {
             Range::open_closed(0.0, f64::MAX),
         )?;
         Ok((wl, self.temperature.get()?))
+    }
+}
+
+/// `--tolerance` of a droplet table, shared by `droplet table` and `droplet render`.
+#[derive(clap::Args, Debug)]
+pub struct ToleranceArg {
+    /// Table tolerance: ∫ |p − p̂| dΩ allowed per wavelength between the model and the
+    /// table's interpolant, in (0, 1); relative, since ∫ p dΩ = 1. 1e-2 loses the secondary
+    /// bow.
+    #[arg(
+        long,
+        default_value = "1e-3",
+        allow_hyphen_values = true,
+        value_name = "TOL"
+    )]
+    tolerance: String,
+}
+
+impl ToleranceArg {
+    /// The tolerance, in (0, 1).
+    pub fn get(&self) -> Result<f64, CliError> {
+        number_in("--tolerance", &self.tolerance, droplet::table::TOLERANCE)
     }
 }
 

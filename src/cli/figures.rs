@@ -4,8 +4,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
+use droplet::plot::curves::{
+    bow_models, degree_grid, figure3_bucket_means, histogram_by_angle, mie_phase_curves,
+    model_curves, ray_histogram,
+};
 use droplet::plot::{LineChart, PALETTE, Series};
-use droplet::scatter::mie::{MieCase, solve_spectrum};
 use droplet::water::{IndexModel, Water};
 
 use super::args::CliError;
@@ -49,95 +52,104 @@ fn ensure_dir(dir: &Path) -> Result<(), CliError> {
         .map_err(|e| CliError::flag("--out-dir", format!("cannot create {}: {e}", dir.display())))
 }
 
+/// Writes a chart of `series` against the scattering angle θ in degrees, log y, `w × h` pixels.
+fn angle_chart(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    x_range: (f64, f64),
+    y_range: (f64, f64),
+    series: Vec<Series>,
+    (w, h): (u32, u32),
+) -> Result<(), CliError> {
+    LineChart {
+        title: title.into(),
+        x_label: "scattering angle θ (deg)".into(),
+        y_label: y_label.into(),
+        x_range,
+        y_range,
+        log_y: true,
+        series,
+    }
+    .write_png(path, w, h)
+    .map_err(lib)
+}
+
 /// Mie phase function of a 500 µm drop at three wavelengths: 0–180° (log) and the bows.
 fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
     let water = Water::new(IndexModel::Iapws, 20.0).map_err(lib)?;
     let wavelengths = [450.0, 550.0, 650.0];
     let colours = [PALETTE[2], PALETTE[3], PALETTE[5]];
-    let cases: Vec<MieCase> = wavelengths
-        .iter()
-        .map(|&wl| {
-            Ok(MieCase {
-                x: droplet::size_parameter(500.0, wl),
-                m: water.index(wl).map_err(lib)?,
-            })
-        })
-        .collect::<Result<_, CliError>>()?;
     let full_deg: Vec<f64> = (0..=18000).map(|i| i as f64 * 0.01).collect();
     let zoom_deg: Vec<f64> = (0..=4000).map(|i| 125.0 + i as f64 * 0.005).collect();
-    let rad = |d: &[f64]| d.iter().map(|v| v.to_radians()).collect::<Vec<f64>>();
-    let full = solve_spectrum(&cases, &rad(&full_deg)).map_err(lib)?;
-    let zoom = solve_spectrum(&cases, &rad(&zoom_deg)).map_err(lib)?;
-    let series = |sols: &[droplet::scatter::mie::MieSpectrum], x: &[f64]| -> Vec<Series> {
-        sols.iter()
+    let full = mie_phase_curves(&water, 500.0, &wavelengths, &full_deg).map_err(lib)?;
+    let zoom = mie_phase_curves(&water, 500.0, &wavelengths, &zoom_deg).map_err(lib)?;
+    let series = |curves: &[Vec<f64>], x: &[f64]| -> Vec<Series> {
+        curves
+            .iter()
             .zip(wavelengths.iter().zip(colours))
             .map(|(s, (wl, c))| Series {
                 label: format!("{wl:.0} nm"),
                 x: x.to_vec(),
-                y: s.phase_per_sr.clone(),
+                y: s.clone(),
                 rgb: c,
                 dashed: false,
                 width: 1,
             })
             .collect()
     };
-    let a = dir.join("mie_phase_500um.png");
-    LineChart {
-        title: "Lorenz–Mie phase function, a = 500 µm water drop (IAPWS, 20 °C)".into(),
-        x_label: "scattering angle θ (deg)".into(),
-        y_label: "p(θ) (1/sr)".into(),
-        x_range: (0.0, 180.0),
-        y_range: (1e-4, 1e7),
-        log_y: true,
-        series: series(&full, &full_deg),
+    let mut written = Vec::new();
+    for (name, title, x_range, y_range, curves, deg) in [
+        (
+            "mie_phase_500um.png",
+            "Lorenz–Mie phase function, a = 500 µm water drop (IAPWS, 20 °C)",
+            (0.0, 180.0),
+            (1e-4, 1e7),
+            &full,
+            &full_deg,
+        ),
+        (
+            "mie_bows_500um.png",
+            "The bows of a 500 µm drop: secondary (~129°), Alexander's band, primary (~138°)",
+            (125.0, 145.0),
+            (1e-4, 0.3),
+            &zoom,
+            &zoom_deg,
+        ),
+    ] {
+        let path = dir.join(name);
+        let s = series(curves, deg);
+        angle_chart(
+            &path,
+            title,
+            "p(θ) (1/sr)",
+            x_range,
+            y_range,
+            s,
+            (1000, 620),
+        )?;
+        written.push(path);
     }
-    .write_png(&a, 1000, 620)
-    .map_err(lib)?;
-    let b = dir.join("mie_bows_500um.png");
-    LineChart {
-        title: "The bows of a 500 µm drop: secondary (~129°), Alexander's band, primary (~138°)"
-            .into(),
-        x_label: "scattering angle θ (deg)".into(),
-        y_label: "p(θ) (1/sr)".into(),
-        x_range: (125.0, 145.0),
-        y_range: (1e-4, 0.3),
-        log_y: true,
-        series: series(&zoom, &zoom_deg),
-    }
-    .write_png(&b, 1000, 620)
-    .map_err(lib)?;
-    Ok(vec![a, b])
+    Ok(written)
 }
 
 /// Every model at 550 nm for a = 500 µm (0–180° and the bows), and the ray-shooting
 /// histogram in cos θ with the analytic curve over it (the paper's Figure 3).
 fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
-    use droplet::scatter::airy::AiryModel;
-    use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
-    use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
-    use droplet::scatter::ray_mc::{Polarisation, RayMc};
+    use droplet::scatter::model::Droplet;
 
     let water = Water::new(IndexModel::Iapws, 20.0).map_err(lib)?;
     let wl = 550.0;
     let drop = Droplet::new(500.0, wl, water.index(wl).map_err(lib)?).map_err(lib)?;
-    // Drawn in this order: the smooth geometric curve last, over the oscillating ones.
-    type Styled = (Box<dyn ScatteringModel>, (u8, u8, u8), u32);
-    let models: Vec<Styled> = vec![
-        (Box::new(MieModel), PALETTE[0], 1),
-        (
-            Box::new(GeometricInterference::new(10, GeometricTerms::ALL).map_err(lib)?),
-            PALETTE[2],
-            1,
-        ),
-        (Box::new(AiryModel::new(10).map_err(lib)?), PALETTE[3], 1),
-        (
-            Box::new(Geometric::new(10, GeometricTerms::ALL).map_err(lib)?),
-            PALETTE[1],
-            2,
-        ),
+    let models = bow_models().map_err(lib)?;
+    // Colour and width per model, in bow_models' order.
+    let styles = [
+        (PALETTE[0], 1),
+        (PALETTE[2], 1),
+        (PALETTE[3], 1),
+        (PALETTE[1], 2),
     ];
-    let rays = RayMc::new(4_000_000, 3600, 1, Polarisation::Unpolarised).map_err(lib)?;
-    let hist = rays.run(&drop).map_err(lib)?;
+    let hist = ray_histogram(&drop, 4_000_000, 3600).map_err(lib)?;
     let mut written = Vec::new();
     for (name, lo, hi, step, y_range, title) in [
         (
@@ -157,32 +169,21 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             "The bows by model: ray optics jumps at the Descartes angles, Airy and interference do not",
         ),
     ] {
-        let deg: Vec<f64> = (0..=((hi - lo) / step).round() as usize)
-            .map(|i| lo + i as f64 * step)
-            .collect();
-        let theta: Vec<f64> = deg.iter().map(|d: &f64| d.to_radians()).collect();
+        let deg = degree_grid(lo, hi, step);
+        let curves = model_curves(&models, &drop, &deg).map_err(lib)?;
         let mut series = Vec::new();
-        for (m, c, w) in &models {
-            let i = m.intensities(&drop, &theta).map_err(lib)?;
+        for ((m, y), (c, w)) in models.iter().zip(curves).zip(styles) {
             series.push(Series {
                 label: m.name(),
                 x: deg.clone(),
-                y: i.unpolarised(),
-                rgb: *c,
+                y,
+                rgb: c,
                 dashed: false,
-                width: *w,
+                width: w,
             });
         }
         // ray-mc buckets, plotted at their centres in θ.
-        let edges = &hist.bucket_edges_cos;
-        let (mut xs, mut ys) = (Vec::new(), Vec::new());
-        for b in (0..hist.counts.len()).rev() {
-            let centre = (0.5 * (edges[b] + edges[b + 1])).acos().to_degrees();
-            if (lo..=hi).contains(&centre) {
-                xs.push(centre);
-                ys.push(hist.intensity[b]);
-            }
-        }
+        let (xs, ys) = histogram_by_angle(&hist, lo, hi);
         series.push(Series {
             label: "ray-mc (4e6 rays, 3600 buckets in cos θ)".into(),
             x: xs,
@@ -191,38 +192,20 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             dashed: true,
             width: 1,
         });
-        let path = dir.join(name);
-        LineChart {
-            title: title.into(),
-            x_label: "scattering angle θ (deg)".into(),
-            y_label: "(|S1|² + |S2|²)/(2x²) = dσ/dΩ / a² (1/sr)".into(),
-            x_range: (lo, hi),
+        let (path, y_label) = (dir.join(name), "(|S1|² + |S2|²)/(2x²) = dσ/dΩ / a² (1/sr)");
+        angle_chart(
+            &path,
+            title,
+            y_label,
+            (lo, hi),
             y_range,
-            log_y: true,
             series,
-        }
-        .write_png(&path, 1100, 680)
-        .map_err(lib)?;
+            (1100, 680),
+        )?;
         written.push(path);
     }
     // Figure 3 analogue: intensity against cos θ, histogram and analytic bucket means.
-    let geometric = Geometric::new(50, GeometricTerms::ABSORPTION_ONLY).map_err(lib)?;
-    let edges_rad: Vec<f64> = hist
-        .bucket_edges_cos
-        .iter()
-        .rev()
-        .map(|c| c.clamp(-1.0, 1.0).acos())
-        .collect();
-    let analytic = geometric
-        .bucket_intensities(&drop, &edges_rad)
-        .map_err(lib)?
-        .unpolarised();
-    let centres: Vec<f64> = (0..hist.counts.len())
-        .map(|b| 0.5 * (hist.bucket_edges_cos[b] + hist.bucket_edges_cos[b + 1]))
-        .collect();
-    let analytic_by_cos: Vec<f64> = (0..hist.counts.len())
-        .map(|b| analytic[hist.counts.len() - 1 - b])
-        .collect();
+    let (centres, analytic_by_cos) = figure3_bucket_means(&drop, &hist).map_err(lib)?;
     let path = dir.join("ray_mc_figure3.png");
     LineChart {
         title: "The paper's Figure 3: rays counted in equal buckets of cos θ, a = 500 µm, 550 nm"
@@ -309,18 +292,16 @@ fn table_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 }
             })
             .collect();
-        let path = dir.join(name);
-        LineChart {
-            title: title.into(),
-            x_label: "scattering angle θ (deg)".into(),
-            y_label: "p(θ) (1/sr)".into(),
-            x_range: (lo, hi),
+        let (path, y_label) = (dir.join(name), "p(θ) (1/sr)");
+        angle_chart(
+            &path,
+            title,
+            y_label,
+            (lo, hi),
             y_range,
-            log_y: true,
             series,
-        }
-        .write_png(&path, 1100, 680)
-        .map_err(lib)?;
+            (1100, 680),
+        )?;
         written.push(path);
     }
     let lee = LeeSpec {
@@ -559,17 +540,27 @@ fn volume_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         PALETTE[1],
     );
     s1.push(zero(0.0, 9.0));
-    let top = LineChart {
-        title: "Paper's path cut: bias of L(μ = 0.5), semi-infinite, ω = 0.99, planar light".into(),
-        x_label: "log2 K (maximum scattering events)".into(),
-        y_label: "estimate / exact − 1".into(),
-        x_range: (0.0, 9.0),
-        y_range: (-0.8, 0.1),
-        log_y: false,
-        series: s1,
-    }
-    .render(1000, 460)
-    .map_err(lib)?;
+    // One panel of the stacked figure: relative bias, linear axes, 1000 × 460 pixels.
+    let panel = |title: &str, x_label: &str, x_range, y_range, series| {
+        LineChart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: "estimate / exact − 1".into(),
+            x_range,
+            y_range,
+            log_y: false,
+            series,
+        }
+        .render(1000, 460)
+        .map_err(lib)
+    };
+    let top = panel(
+        "Paper's path cut: bias of L(μ = 0.5), semi-infinite, ω = 0.99, planar light",
+        "log2 K (maximum scattering events)",
+        (0.0, 9.0),
+        (-0.8, 0.1),
+        s1,
+    )?;
     let mut s2 = band(
         &pick("light_bias"),
         &|b| b,
@@ -583,17 +574,13 @@ fn volume_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         PALETTE[3],
     ));
     s2.push(zero(0.0, 0.8));
-    let bottom = LineChart {
-        title: "Paper's bias toward the light: same scene, Russian roulette, no cut".into(),
-        x_label: "b (probability of bouncing toward the light)".into(),
-        y_label: "estimate / exact − 1".into(),
-        x_range: (0.0, 0.8),
-        y_range: (-0.15, 0.3),
-        log_y: false,
-        series: s2,
-    }
-    .render(1000, 460)
-    .map_err(lib)?;
+    let bottom = panel(
+        "Paper's bias toward the light: same scene, Russian roulette, no cut",
+        "b (probability of bouncing toward the light)",
+        (0.0, 0.8),
+        (-0.15, 0.3),
+        s2,
+    )?;
     let mut rgb = top;
     rgb.extend(bottom);
     let path = dir.join("estimator_bias.png");
@@ -642,34 +629,22 @@ fn render_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         out.film.write_png(&path, &tone).map_err(lib)?;
         Ok(path)
     };
-    let mut written = Vec::new();
     let rain = RainbowScene::default().build(&|| {}).map_err(lib)?;
-    written.push(shot(
-        &rain,
-        Integrator::Single(rain.single_scatter()),
-        (480, 270, 8),
-        99.5,
-        "rainbow.png",
-    )?);
     let fog = FogbowScene::default().build(&|| {}).map_err(lib)?;
-    written.push(shot(
-        &fog,
-        Integrator::Single(fog.single_scatter()),
-        (480, 270, 8),
-        99.5,
-        "fogbow.png",
-    )?);
     let cloud = CloudScene::default().build(&|| {}).map_err(lib)?;
+    let mut written = Vec::new();
+    for (scene, size, name) in [
+        (&rain, (480, 270, 8), "rainbow.png"),
+        (&fog, (480, 270, 8), "fogbow.png"),
+        (&cloud, (240, 135, 128), "cloud_single.png"),
+    ] {
+        let single = Integrator::Single(scene.single_scatter());
+        written.push(shot(scene, single, size, 99.5, name)?);
+    }
+    let path = Integrator::Path(PathTracer::default());
     written.push(shot(
         &cloud,
-        Integrator::Single(cloud.single_scatter()),
-        (240, 135, 128),
-        99.5,
-        "cloud_single.png",
-    )?);
-    written.push(shot(
-        &cloud,
-        Integrator::Path(PathTracer::default()),
+        path,
         (240, 135, 512),
         95.0,
         "cloud_multiple.png",

@@ -5,7 +5,7 @@ use droplet::error::Range;
 use droplet::scatter::geometric::{rainbow_angle_rad, rainbow_incidence_rad};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, WaterSpectrumArgs, json_line, list, table};
+use super::args::{CliError, JsonArg, WaterSpectrumArgs, json_line, table_of, whole_list};
 
 /// The flags of `droplet rainbow-angles` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -20,15 +20,11 @@ pub struct RainbowArgs {
         value_name = "LIST"
     )]
     orders: String,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
-const FLAGS: &[(&str, &str)] = &[
-    ("wavelength_nm", "--wavelengths-nm"),
-    ("temperature_c", "--temperature-c"),
-];
+const FLAGS: &[(&str, &str)] = WaterSpectrumArgs::FLAGS;
 
 #[derive(serde::Serialize)]
 struct Order {
@@ -52,19 +48,10 @@ struct Output {
 
 pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
     let (wl, t) = a.water.parse()?;
-    let orders: Vec<u32> = list("--orders", &a.orders, Range::closed(2.0, 1000.0))?
+    let orders: Vec<u32> = whole_list("--orders", &a.orders, Range::closed(2.0, 1000.0))?
         .into_iter()
-        .map(|p| {
-            if p.fract() == 0.0 {
-                Ok(p as u32)
-            } else {
-                Err(CliError::flag(
-                    "--orders",
-                    format!("{p} is not a whole number"),
-                ))
-            }
-        })
-        .collect::<Result<_, _>>()?;
+        .map(|p| p as u32)
+        .collect();
     let water = Water::new(IndexModel::Iapws, t).map_err(|e| CliError::from_library(e, FLAGS))?;
     let rows = wl
         .iter()
@@ -94,7 +81,7 @@ pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
         temperature_c: t,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
     let mut header = vec!["λ_nm".to_string(), "n".to_string()];
@@ -102,22 +89,18 @@ pub fn run(a: &RainbowArgs) -> Result<String, CliError> {
         header.push(format!("θ_p{p}_deg"));
         header.push(format!("θi_p{p}_deg"));
     }
-    let body: Vec<Vec<String>> = out
-        .rows
-        .iter()
-        .map(|r| {
-            let mut v = vec![format!("{:.1}", r.wavelength_nm), format!("{:.6}", r.n)];
-            for o in &r.orders {
-                v.push(format!("{:.4}", o.theta_deg));
-                v.push(format!("{:.4}", o.incidence_deg));
-            }
-            v
-        })
-        .collect();
     let header_refs: Vec<&str> = header.iter().map(|s| s.as_str()).collect();
+    let body = table_of(&header_refs, &out.rows, |r| {
+        let mut v = vec![format!("{:.1}", r.wavelength_nm), format!("{:.6}", r.n)];
+        for o in &r.orders {
+            v.push(format!("{:.4}", o.theta_deg));
+            v.push(format!("{:.4}", o.incidence_deg));
+        }
+        v
+    });
     Ok(format!(
         "Descartes rainbow angles, water at {t} °C (IAPWS): θ is the scattering angle (the bow's radius \
          seen from the antisolar point is 180° − θ), θi the incidence angle of the rainbow ray\n{}",
-        table(&header_refs, &body)
+        body
     ))
 }

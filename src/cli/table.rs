@@ -9,7 +9,10 @@ use droplet::scatter::distribution::{RadiusRule, SizeDistribution};
 use droplet::table::{self, SunProfile, TableRecipe};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, IndexArgs, ModelArgs, list, number_in, output_dir_exists, whole};
+use super::args::{
+    CliError, IndexArgs, ModelArgs, ToleranceArg, output_dir_exists, radius_um, wavelengths_nm,
+    whole,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Format {
@@ -95,15 +98,8 @@ pub struct TableArgs {
         value_name = "LIST"
     )]
     wavelengths_nm: String,
-    /// ∫ |p − p̂| dΩ allowed per wavelength between the model and the table's interpolant,
-    /// in (0, 1); relative, since ∫ p dΩ = 1.
-    #[arg(
-        long,
-        default_value = "1e-3",
-        allow_hyphen_values = true,
-        value_name = "TOL"
-    )]
-    tolerance: String,
+    #[command(flatten)]
+    tolerance: ToleranceArg,
     #[command(flatten)]
     medium: IndexArgs,
     /// Values per wavelength for --format mitsuba.
@@ -140,17 +136,9 @@ fn lib(e: droplet::Error) -> CliError {
 /// The recipe the flags describe, every value checked.
 fn recipe(a: &TableArgs) -> Result<TableRecipe, CliError> {
     let model = a.model.spec(3600)?;
-    let radius_um = number_in(
-        "--radius-um",
-        &a.radius_um,
-        droplet::scatter::model::RADIUS_UM,
-    )?;
-    let wavelengths_nm = list(
-        "--wavelengths-nm",
-        &a.wavelengths_nm,
-        Range::open_closed(0.0, 1e7),
-    )?;
-    let tolerance = number_in("--tolerance", &a.tolerance, table::TOLERANCE)?;
+    let radius_um = radius_um(&a.radius_um)?;
+    let wavelengths_nm = wavelengths_nm(&a.wavelengths_nm)?;
+    let tolerance = a.tolerance.get()?;
     let sun = match a.sun {
         Some(SunArg::Point) => SunProfile::Point,
         Some(SunArg::Disc) => SunProfile::Uniform,

@@ -3,7 +3,9 @@
 use clap::Args;
 use droplet::water::Water;
 
-use super::args::{CliError, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table};
+use super::args::{
+    CliError, JsonArg, WaterModelArg, WaterSpectrumArgs, fmt_num, json_line, table_of,
+};
 
 /// The flags of `droplet water` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -13,15 +15,11 @@ pub struct WaterArgs {
     /// Formula for the real part n.
     #[arg(long, value_enum, default_value = "iapws")]
     model: WaterModelArg,
-    /// Print one JSON object instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
-const FLAGS: &[(&str, &str)] = &[
-    ("wavelength_nm", "--wavelengths-nm"),
-    ("temperature_c", "--temperature-c"),
-];
+const FLAGS: &[(&str, &str)] = WaterSpectrumArgs::FLAGS;
 
 #[derive(serde::Serialize)]
 struct Row {
@@ -58,24 +56,19 @@ pub fn run(a: &WaterArgs) -> Result<String, CliError> {
         temperature_c: t,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
-    let body: Vec<Vec<String>> = out
-        .rows
-        .iter()
-        .map(|r| {
-            vec![
-                format!("{:.1}", r.wavelength_nm),
-                format!("{:.8}", r.n),
-                format!("{:.3e}", r.k),
-            ]
-        })
-        .collect();
+    let body = table_of(&["wavelength_nm", "n", "k"], &out.rows, |r| {
+        vec![
+            format!("{:.1}", r.wavelength_nm),
+            format!("{:.8}", r.n),
+            format!("{:.3e}", r.k),
+        ]
+    });
     Ok(format!(
-        "water, model {}, {} °C (k: Hale & Querry 1973)\n{}",
+        "water, model {}, {} °C (k: Hale & Querry 1973)\n{body}",
         out.model,
         fmt_num(t),
-        table(&["wavelength_nm", "n", "k"], &body)
     ))
 }
