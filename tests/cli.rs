@@ -1316,3 +1316,29 @@ fn render_refuses_the_same_file_for_png_and_pfm() {
     assert!(std::fs::read_dir(&dir).unwrap().next().is_none());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// An output that cannot be written is refused before the work starts, naming the flag:
+/// a device (`validate --report /dev/null`: the atomic write never replaces a device) and an
+/// existing directory.
+#[test]
+fn unwritable_outputs_are_refused_before_any_work() {
+    let o = droplet(&["validate", "--report", "/dev/null"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--report") && err.contains("not a regular file"),
+        "{err}"
+    );
+    let dir = std::env::temp_dir();
+    let o = droplet(&[
+        "table",
+        "--radius-um",
+        "10",
+        "--wavelengths-nm",
+        "550",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--out"));
+}

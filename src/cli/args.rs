@@ -121,7 +121,9 @@ pub fn output_dir_exists(flag: &str, path: &std::path::Path) -> Result<(), CliEr
             format!("directory {} does not exist", parent.display()),
         ));
     }
-    Ok(())
+    // Before any work: the file could be written there (a probe file is created and removed),
+    // and is not a device, FIFO or directory that the atomic write would refuse at the end.
+    droplet::atomic::check_writable(path).map_err(|e| CliError::flag(flag, e))
 }
 
 /// The most values a list may expand to.
