@@ -1342,3 +1342,45 @@ fn unwritable_outputs_are_refused_before_any_work() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--out"));
 }
+
+/// The Lee diagram weights its wavelengths equally: repeated or uneven ones are refused.
+#[test]
+fn lee_refuses_uneven_wavelengths() {
+    for w in ["400,500,501", "500,500,600", "600,500,400"] {
+        let o = droplet(&[
+            "lee",
+            "--wavelengths-nm",
+            w,
+            "--out",
+            "/tmp/droplet-lee-never.png",
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{w}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("--wavelengths-nm"),
+            "{w}"
+        );
+    }
+    assert!(!std::path::Path::new("/tmp/droplet-lee-never.png").exists());
+    // An even range, written as a range, passes (its values are start + i·step exactly).
+    let out = std::env::temp_dir().join(format!("droplet-lee-{}.png", std::process::id()));
+    let o = droplet(&[
+        "lee",
+        "--radius-um",
+        "10:20",
+        "--columns",
+        "2",
+        "--rows",
+        "2",
+        "--wavelengths-nm",
+        "400:600:0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let _ = std::fs::remove_file(&out);
+}

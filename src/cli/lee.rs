@@ -94,11 +94,11 @@ pub fn run(a: &LeeArgs) -> Result<String, CliError> {
         columns: (whole("--columns", &a.columns, Range::closed(2.0, 4000.0))? as usize),
         angles_deg,
         rows: (whole("--rows", &a.rows, Range::closed(2.0, 4000.0))? as usize),
-        wavelengths_nm: list(
+        wavelengths_nm: evenly_spaced(list(
             "--wavelengths-nm",
             &a.wavelengths_nm,
             Range::closed(380.0, 780.0),
-        )?,
+        )?)?,
         spread: None,
         radii_per_column: (whole(
             "--radii-per-column",
@@ -137,4 +137,21 @@ pub fn run(a: &LeeArgs) -> Result<String, CliError> {
         panels.len(),
         t0.elapsed().as_secs_f64()
     ))
+}
+
+/// The diagram integrates colour over its wavelengths with equal weights, so they must
+/// ascend with one step (to rounding: 1e-9 of the span); a repeated or uneven list is refused.
+fn evenly_spaced(w: Vec<f64>) -> Result<Vec<f64>, CliError> {
+    if w.len() >= 2 {
+        let step = (w[w.len() - 1] - w[0]) / (w.len() - 1) as f64;
+        let tol = 1e-9 * (w[w.len() - 1] - w[0]).abs();
+        let uneven = step <= 0.0 || w.windows(2).any(|p| ((p[1] - p[0]) - step).abs() > tol);
+        if uneven {
+            return Err(CliError::flag(
+                "--wavelengths-nm",
+                "must ascend evenly spaced (start:stop:step), without repeats",
+            ));
+        }
+    }
+    Ok(w)
 }
