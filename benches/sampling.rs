@@ -55,18 +55,9 @@ fn uniforms(seed: u64) -> Vec<f64> {
 
 fn column(theta: Vec<f64>, p: Vec<f64>) -> TableColumn {
     let mut c = TableColumn {
-        wavelength_nm: 550.0,
-        theta_rad: theta,
-        phase_per_sr: p,
         q_ext: 2.0,
         q_sca: 2.0,
-        albedo: 1.0,
-        g: 0.0,
-        perp_per_sr: None,
-        par_per_sr: None,
-        c_ext_um2: None,
-        c_sca_um2: None,
-        refinement: None,
+        ..TableColumn::phase_only(550.0, theta, p, 1.0)
     };
     let n = c.integral();
     c.phase_per_sr.iter_mut().for_each(|v| *v /= n);

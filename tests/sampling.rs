@@ -150,18 +150,9 @@ fn phase_table() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
 /// A column with p normalised by its own interpolant's integral, as `table::build` does.
 fn column(theta: &[f64], p: &[f64]) -> TableColumn {
     let mut c = TableColumn {
-        wavelength_nm: 550.0,
-        theta_rad: theta.to_vec(),
-        phase_per_sr: p.to_vec(),
         q_ext: 2.0,
         q_sca: 2.0,
-        albedo: 1.0,
-        g: 0.0,
-        perp_per_sr: None,
-        par_per_sr: None,
-        c_ext_um2: None,
-        c_sca_um2: None,
-        refinement: None,
+        ..TableColumn::phase_only(550.0, theta.to_vec(), p.to_vec(), 1.0)
     };
     let norm = c.integral();
     for v in &mut c.phase_per_sr {

@@ -80,20 +80,7 @@ fn table_sampler_is_pinned() {
         .iter()
         .map(|&t| droplet::sampling::sphere::PhaseFunction::phase(&hg, t))
         .collect();
-    let column = TableColumn {
-        wavelength_nm: 550.0,
-        theta_rad: theta,
-        phase_per_sr: p,
-        q_ext: 2.0,
-        q_sca: 2.0,
-        albedo: 1.0,
-        g: 0.8,
-        perp_per_sr: None,
-        par_per_sr: None,
-        c_ext_um2: None,
-        c_sca_um2: None,
-        refinement: None,
-    };
+    let column = TableColumn::phase_only(550.0, theta, p, 1.0);
     let sampler = PhaseSampler::new(&column).unwrap();
     let mut rng = sample_stream(9, 2);
     let wi = DVec3::new(-0.2, 0.5, 0.3).normalize();

@@ -88,9 +88,11 @@ pub struct Refinement {
 
 impl TableColumn {
     /// A column that carries only a phase function on its grid and an albedo, for the code
-    /// that derives one column from another or builds one by hand: the efficiencies and g
-    /// are 0 (not known), and the polarised parts, cross-sections and refinement absent.
-    pub(crate) fn phase_only(
+    /// that derives one column from another or builds one by hand (tests, benches, a phase
+    /// function from elsewhere): the efficiencies and g are 0 (not known), and the polarised
+    /// parts, cross-sections and refinement absent. Set the others by struct update,
+    /// `TableColumn { q_sca: 2.0, ..TableColumn::phase_only(..) }`.
+    pub fn phase_only(
         wavelength_nm: f64,
         theta_rad: Vec<f64>,
         phase_per_sr: Vec<f64>,
