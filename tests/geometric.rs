@@ -680,3 +680,44 @@ fn efficiencies_match_mie_for_large_drops() {
         assert!((m.q_ext.unwrap() - g.q_ext.unwrap()).abs() < 0.01);
     }
 }
+
+/// The continuation sweep ([`Geometric::order_intensities`], which `intensities` uses) gives
+/// [`Geometric::order_intensity`]'s values, the per-angle bracketed root search kept as the
+/// oracle: every order 0..=12, drops from x = 60 to 6000 with and without absorption and an
+/// index near the p = 2 limit, 2001 angles with both ends, a shuffled copy. Both find each
+/// root to the last bits of θᵢ and integrate windows to 10⁻¹³ relative, so 1e-9 relative
+/// leaves four orders of magnitude for what the two differ by (where the two roots differ by
+/// an ulp, the intensity moves by ulp × d ln I/dθᵢ, ≲ 1e-12 outside the caustic windows).
+#[test]
+fn sweep_matches_the_per_angle_oracle() {
+    let mut theta: Vec<f64> = (0..=2000).map(|i| PI * i as f64 / 2000.0).collect();
+    theta.push(rainbow_angle_rad(1.333, 2).unwrap());
+    let mut shuffled = theta.clone();
+    // A fixed permutation (a multiplicative hash of each angle), so the sweep must sort.
+    shuffled.sort_by_key(|t| ((t * 1e6) as u64).wrapping_mul(2654435761) % 1000003);
+    for (x, m) in [
+        (60.0, Complex64::new(1.333, 0.0)),
+        (1000.0, Complex64::new(1.333, 1e-5)),
+        (6000.0, Complex64::new(1.3335, 2e-9)),
+        (3000.0, Complex64::new(1.95, 1e-4)),
+    ] {
+        let drop = drop_x(x, m);
+        let g = Geometric::default();
+        for p in 0..=12 {
+            for angles in [&theta, &shuffled] {
+                let (perp, par) = g.order_intensities(&drop, p, angles).unwrap();
+                for (j, &t) in angles.iter().enumerate() {
+                    let (a, b) = g.order_intensity(&drop, p, t).unwrap();
+                    let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs());
+                    assert!(
+                        close(perp[j], a) && close(par[j], b),
+                        "x {x} m {m} p {p} θ {}°: sweep ({}, {}) oracle ({a}, {b})",
+                        t.to_degrees(),
+                        perp[j],
+                        par[j]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -260,6 +260,53 @@ impl Geometric {
         Ok(o.point_intensity(theta_rad))
     }
 
+    /// Whether order p is averaged over its caustic window at Θ (see
+    /// [`Self::caustic_window_rad`]), given that window's width and the order's rainbow angle.
+    fn in_window(theta_rad: f64, w: f64, rainbow: Option<f64>) -> bool {
+        rainbow.is_some_and(|tr| (theta_rad - tr).abs() < w) || theta_rad < w || theta_rad > PI - w
+    }
+
+    /// [`Self::order_intensity`] at every angle (any order, each in [0, π]), perp and par:
+    /// the same values (to the last few bits), much faster. The point values come from one
+    /// continuation sweep per monotone branch of D_p (see [`Self::order_intensity`]'s point
+    /// formula); the window averages near caustics from one pass of bucket integrals per
+    /// cluster of overlapping windows, each window the sum of the buckets it spans.
+    pub fn order_intensities(
+        &self,
+        drop: &Droplet,
+        p: u32,
+        theta_rad: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        check_angles(theta_rad)?;
+        let o = self.optics(drop, p)?;
+        let w = self.caustic_window_rad(drop, p)?;
+        let rainbow = rainbow_angle_rad(o.n, p).ok();
+        let idx = ascending(theta_rad);
+        let (windowed, points): (Vec<usize>, Vec<usize>) = idx
+            .iter()
+            .partition(|&&j| Self::in_window(theta_rad[j], w, rainbow));
+        let mut perp = vec![0.0; theta_rad.len()];
+        let mut par = vec![0.0; theta_rad.len()];
+        o.sweep(theta_rad, &points, |j, r| {
+            let (a, b) = o.branch_flux(r);
+            let sin_theta = theta_rad[j].sin();
+            perp[j] += a / sin_theta;
+            par[j] += b / sin_theta;
+        });
+        let windows: Vec<(f64, f64)> = windowed
+            .iter()
+            .map(|&j| {
+                let t = theta_rad[j];
+                ((t - 0.5 * w).max(0.0), (t + 0.5 * w).min(PI))
+            })
+            .collect();
+        for (k, (a, b)) in window_averages(&o, &windows).into_iter().enumerate() {
+            perp[windowed[k]] = a;
+            par[windowed[k]] = b;
+        }
+        Ok((perp, par))
+    }
+
     /// The point intensity (perp, par) of order p at Θ with no caustic treatment: exact
     /// geometric optics, +∞ (never NaN) exactly on a caustic and arbitrarily large near one.
     pub fn order_intensity_point(
@@ -462,6 +509,53 @@ fn integrate_toward_grazing(
     (acc.0 + r.0, acc.1 + r.1)
 }
 
+/// The indices of `theta` in ascending order of angle (ties in index order).
+fn ascending(theta: &[f64]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..theta.len()).collect();
+    if theta.windows(2).any(|w| w[1] < w[0]) {
+        idx.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
+    }
+    idx
+}
+
+/// The solid-angle mean intensity of one order over each window [lo, hi] (windows in
+/// ascending order of lo and of hi, lo < hi): [`Geometric::order_intensity_averaged`] for
+/// each, computed once per cluster of overlapping windows as bucket integrals between all
+/// their edges, each window the sum of its buckets.
+fn window_averages(o: &Optics, windows: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(windows.len());
+    let mut start = 0;
+    while start < windows.len() {
+        let mut end = start + 1;
+        let mut reach = windows[start].1;
+        while end < windows.len() && windows[end].0 < reach {
+            reach = reach.max(windows[end].1);
+            end += 1;
+        }
+        let cluster = &windows[start..end];
+        let mut edges: Vec<f64> = cluster.iter().flat_map(|&(a, b)| [a, b]).collect();
+        edges.sort_by(|a, b| a.total_cmp(b));
+        edges.dedup();
+        let nb = edges.len() - 1;
+        let mut e1 = vec![0.0; nb];
+        let mut e2 = vec![0.0; nb];
+        o.accumulate(&edges, &mut e1, &mut e2);
+        for &(lo, hi) in cluster {
+            let i0 = edges.partition_point(|&e| e < lo);
+            let i1 = edges.partition_point(|&e| e < hi);
+            let (mut a, mut b) = (0.0, 0.0);
+            for i in i0..i1 {
+                a += e1[i];
+                b += e2[i];
+            }
+            let solid = cos_difference(lo, hi);
+            out.push((a / solid, b / solid));
+        }
+        start = end;
+    }
+    out
+}
+
 /// cos lo − cos hi = 2 sin((hi + lo)/2) sin((hi − lo)/2), without cancellation; times 2π
 /// it is the solid angle of the zone [lo, hi].
 pub(crate) fn cos_difference(lo: f64, hi: f64) -> f64 {
@@ -539,24 +633,33 @@ impl ScatteringModel for Geometric {
         check_angles(theta_rad)?;
         check_drop(drop)?;
         let x = drop.x();
-        let vals: Result<Vec<(f64, f64)>> = theta_rad
-            .par_iter()
-            .map(|&t| {
-                let mut acc = (0.0, 0.0);
-                for p in 0..=self.max_order {
-                    let (a, b) = self.order_intensity(drop, p, t)?;
-                    acc.0 += a;
-                    acc.1 += b;
-                }
-                if self.diffraction {
-                    let d = diffraction_intensity(x, t);
-                    acc.0 += d;
-                    acc.1 += d;
-                }
-                Ok(acc)
-            })
+        let orders: Result<Vec<(Vec<f64>, Vec<f64>)>> = (0..=self.max_order)
+            .into_par_iter()
+            .map(|p| self.order_intensities(drop, p, theta_rad))
             .collect();
-        Ok(Intensities::from_pairs(&vals?))
+        let orders = orders?;
+        let diffraction: Vec<f64> = if self.diffraction {
+            theta_rad
+                .par_iter()
+                .map(|&t| diffraction_intensity(x, t))
+                .collect()
+        } else {
+            vec![0.0; theta_rad.len()]
+        };
+        // Summed in order p = 0, 1, ..., P at each angle, as order_intensity would be.
+        let mut perp = vec![0.0; theta_rad.len()];
+        let mut par = vec![0.0; theta_rad.len()];
+        for (a, b) in &orders {
+            for j in 0..theta_rad.len() {
+                perp[j] += a[j];
+                par[j] += b[j];
+            }
+        }
+        for j in 0..theta_rad.len() {
+            perp[j] += diffraction[j];
+            par[j] += diffraction[j];
+        }
+        Ok(Intensities { perp, par })
     }
 
     fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {

@@ -144,6 +144,19 @@ pub fn branches(n: f64, p: u32, theta_rad: f64) -> Result<Vec<Branch>> {
     Ok(out)
 }
 
+/// One incidence angle of an order evaluated: sin θᵢ, cos θᵢ, n cos θₜ, θₜ, D_p and
+/// dD_p/dθᵢ.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RayPoint {
+    pub(super) ti: f64,
+    pub(super) s: f64,
+    pub(super) c: f64,
+    pub(super) nct: f64,
+    pub(super) tt: f64,
+    pub(super) d: f64,
+    pub(super) dd: f64,
+}
+
 /// Fresnel coefficients at one incidence angle.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Fresnel {
@@ -291,6 +304,211 @@ impl Optics {
                 }
             }
         }
+    }
+
+    /// D_p, dD_p/dθᵢ and what a branch's intensity needs, at θᵢ: one sine–cosine, one
+    /// square root and one arcsine.
+    pub(super) fn point(&self, ti: f64) -> RayPoint {
+        let (s, c) = ti.sin_cos();
+        let c = c.max(0.0);
+        let nct = (self.n * self.n - s * s).max(0.0).sqrt();
+        let tt = (s / self.n).min(1.0).asin();
+        let pf = f64::from(self.p);
+        RayPoint {
+            ti,
+            s,
+            c,
+            nct,
+            tt,
+            d: 2.0 * ti - 2.0 * pf * tt + (pf - 1.0) * PI,
+            dd: 2.0 - 2.0 * pf * c / nct,
+        }
+    }
+
+    /// The point `r` moved by a Newton step δ (|δ| ≤ 10⁻⁹): sin, cos and θₜ to second order
+    /// in δ (the neglected terms are below 10⁻²⁷), D set to the target it solved for.
+    fn shifted(&self, r: &RayPoint, delta: f64, target: f64) -> RayPoint {
+        let h = 0.5 * delta * delta;
+        let s = r.s + r.c * delta - r.s * h;
+        let c = (r.c - r.s * delta - r.c * h).max(0.0);
+        let nct = (self.n * self.n - s * s).max(0.0).sqrt();
+        RayPoint {
+            ti: r.ti + delta,
+            s,
+            c,
+            nct,
+            tt: r.tt + delta * r.c / r.nct,
+            d: target,
+            dd: 2.0 - 2.0 * f64::from(self.p) * c / nct,
+        }
+    }
+
+    /// d²D_p/dθᵢ² = 2p sin θᵢ (n² − 1)/(n cos θₜ)³ (the derivative of −2p cos θᵢ/(n cos θₜ)).
+    fn d2_deviation(&self, r: &RayPoint) -> f64 {
+        2.0 * f64::from(self.p) * r.s * (self.n * self.n - 1.0) / (r.nct * r.nct * r.nct)
+    }
+
+    /// ε² T sin θᵢ cos θᵢ / |dD/dθᵢ| (perp, par) of the branch at `r`: the intensity times
+    /// sin Θ (divide by sin Θ for |S|²/x²); the same formula as [`Self::point_intensity`].
+    pub(super) fn branch_flux(&self, r: &RayPoint) -> (f64, f64) {
+        let n = self.n;
+        let ct = r.nct / n;
+        let dp = r.c + r.nct;
+        let dq = n * r.c + ct;
+        let fr = Fresnel {
+            r_perp: (r.c - r.nct) / dp,
+            r_par: (n * r.c - ct) / dq,
+            t_perp: 4.0 * r.c * r.nct / (dp * dp),
+            t_par: 4.0 * n * r.c * ct / (dq * dq),
+        };
+        let (a, b) = (fr.eps(self.p, true), fr.eps(self.p, false));
+        let t = if self.kx4 == 0.0 || self.p == 0 {
+            1.0
+        } else {
+            (-self.kx4 * f64::from(self.p) * ct).exp()
+        };
+        let dd = r.dd.abs();
+        let ratio = if dd > 0.0 {
+            r.s * r.c / dd
+        } else {
+            f64::INFINITY
+        };
+        let f = |e: f64| if e == 0.0 { 0.0 } else { e * e * t * ratio };
+        (f(a), f(b))
+    }
+
+    /// Calls `f(j, &point)` for every branch of this order that reaches θ[j], for the angles
+    /// `idx` lists (ascending in θ, each in [0, π]): the branches of
+    /// [`Self::for_each_branch`], each counted once per monotone piece.
+    ///
+    /// Instead of a bracketed search per angle, each sub-piece of D (monotone, between two
+    /// multiples of π, where the folded angle is monotone in θᵢ) is followed across the
+    /// angles in the order of increasing θᵢ: the previous root, moved by the second-order
+    /// step (ΔD/D′ − D″ΔD²/(2D′³)), starts Newton's method, which the sub-piece's shrinking
+    /// bracket safeguards; a root is accepted once the Newton step is ≤ 10⁻⁹ rad (its error
+    /// is then of order D″/D′ · 10⁻¹⁸). One evaluation of D per branch is typical.
+    pub(super) fn sweep(&self, theta: &[f64], idx: &[usize], mut f: impl FnMut(usize, &RayPoint)) {
+        let (pieces, np) = self.pieces();
+        for &(u, v) in &pieces[..np] {
+            let (pu, pv) = (self.point(u), self.point(v));
+            let inc = pv.d > pu.d;
+            let (p_lo, p_hi) = if inc { (pu, pv) } else { (pv, pu) };
+            let (dmin, dmax) = (p_lo.d, p_hi.d);
+            if dmax <= dmin {
+                continue;
+            }
+            let k0 = (dmin / PI).floor() as i64;
+            let k1 = (dmax / PI).ceil() as i64;
+            for k in k0..k1 {
+                let kpi = k as f64 * PI;
+                let k1pi = (k + 1) as f64 * PI;
+                let a = kpi.max(dmin);
+                let b = k1pi.min(dmax);
+                if b <= a {
+                    continue;
+                }
+                let even = k.rem_euclid(2) == 0;
+                let fold = |d: f64| (if even { d - kpi } else { k1pi - d }).clamp(0.0, PI);
+                // At an interior multiple of π the folded angle is exactly 0 or π; that D
+                // belongs to the sub-piece it starts, so each D is visited once.
+                let th_a = if a == kpi {
+                    if even { 0.0 } else { PI }
+                } else {
+                    fold(a)
+                };
+                let th_b = if b == k1pi {
+                    if even { PI } else { 0.0 }
+                } else {
+                    fold(b)
+                };
+                let include_b = b == dmax;
+                let (du, dv) = (pu.d, pv.d);
+                let ta = if a == dmin {
+                    p_lo.ti
+                } else {
+                    self.solve(u, v, du, dv, a)
+                };
+                let tb = if b == dmax {
+                    p_hi.ti
+                } else {
+                    self.solve(u, v, du, dv, b)
+                };
+                let (t_start, t_end) = (ta.min(tb), ta.max(tb));
+                let (th_min, th_max) = (th_a.min(th_b), th_a.max(th_b));
+                let r0 = idx.partition_point(|&j| theta[j] < th_min);
+                let r1 = idx.partition_point(|&j| theta[j] <= th_max);
+                if r1 <= r0 {
+                    continue;
+                }
+                let to_d = |th: f64| if even { kpi + th } else { k1pi - th };
+                let mut prev = self.point(t_start);
+                let mut visit = |j: usize, prev: &mut RayPoint| {
+                    if !include_b && theta[j] == th_b {
+                        return;
+                    }
+                    let target = to_d(theta[j]);
+                    let r = self.continue_root(prev, t_end, inc, target);
+                    f(j, &r);
+                    *prev = r;
+                };
+                // θᵢ grows with θ when D grows with both or with neither.
+                if inc == even {
+                    for &j in &idx[r0..r1] {
+                        visit(j, &mut prev);
+                    }
+                } else {
+                    for &j in idx[r0..r1].iter().rev() {
+                        visit(j, &mut prev);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The root of D = `target` in [prev.θᵢ, t_end] (D monotone there, increasing if `inc`),
+    /// by Newton's method from the second-order continuation of `prev`.
+    fn continue_root(&self, prev: &RayPoint, t_end: f64, inc: bool, target: f64) -> RayPoint {
+        let (mut lo, mut hi) = (prev.ti, t_end);
+        if target == prev.d {
+            return *prev;
+        }
+        let lin = (target - prev.d) / prev.dd;
+        let quad = lin - 0.5 * self.d2_deviation(prev) * lin * lin / prev.dd;
+        let mut x = if quad > 0.0 && prev.ti + quad < hi {
+            prev.ti + quad
+        } else if lin > 0.0 && prev.ti + lin < hi {
+            prev.ti + lin
+        } else {
+            0.5 * (lo + hi)
+        };
+        for _ in 0..200 {
+            let r = self.point(x);
+            let g = r.d - target;
+            if g == 0.0 {
+                return r;
+            }
+            if (g < 0.0) == inc {
+                lo = x;
+            } else {
+                hi = x;
+            }
+            let step = -g / r.dd;
+            if step.abs() <= 1e-9 {
+                // x is an end of the bracket, so the clamp keeps the root inside it.
+                let xn = (x + step).clamp(lo, hi);
+                return self.shifted(&r, xn - x, target);
+            }
+            let xn = x + step;
+            if xn > lo && xn < hi {
+                x = xn;
+            } else {
+                if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(1e-3) {
+                    return self.point(0.5 * (lo + hi));
+                }
+                x = 0.5 * (lo + hi);
+            }
+        }
+        self.point(x)
     }
 
     /// ε⊥², ε∥² times the absorption of p chords, at θᵢ.
