@@ -95,6 +95,7 @@ pub const RAY_INDEX: Range = Range {
 };
 
 mod interference;
+mod moments;
 mod rays;
 
 pub use interference::GeometricInterference;
@@ -102,7 +103,7 @@ pub use rays::{
     Branch, branches, deviation_rad, fold_rad, fresnel_r, order_amplitude_factor,
     rainbow_angle_rad, rainbow_h, rainbow_incidence_rad,
 };
-use rays::{Fresnel, Optics, check_order};
+use rays::{Optics, SegmentRule, check_order};
 
 /// Geometric optics of a sphere as a [`ScatteringModel`] (name `geometric`).
 ///
@@ -340,7 +341,12 @@ impl Geometric {
         check_window(theta_lo_rad, theta_hi_rad)?;
         let mut e1 = [0.0];
         let mut e2 = [0.0];
-        o.accumulate(&[theta_lo_rad, theta_hi_rad], &mut e1, &mut e2);
+        o.accumulate(
+            &[theta_lo_rad, theta_hi_rad],
+            &mut e1,
+            &mut e2,
+            SegmentRule::Adaptive,
+        );
         let solid = cos_difference(theta_lo_rad, theta_hi_rad);
         Ok((e1[0] / solid, e2[0] / solid))
     }
@@ -366,7 +372,7 @@ impl Geometric {
                 let o = self.optics(drop, p)?;
                 let mut e1 = vec![0.0; nb];
                 let mut e2 = vec![0.0; nb];
-                o.accumulate(edges_rad, &mut e1, &mut e2);
+                o.accumulate(edges_rad, &mut e1, &mut e2, SegmentRule::Adaptive);
                 Ok((e1, e2))
             })
             .collect();
@@ -398,17 +404,24 @@ impl Geometric {
     /// averaged over polarisation: ⟨∫ 2 sin θᵢ cos θᵢ (1 − R) R^P T^{P+1}/(1 − RT) dθᵢ⟩ —
     /// (1 − R)R^P per polarisation without absorption.
     pub fn truncated_fraction(&self, drop: &Droplet) -> Result<f64> {
-        let (all, upto) = self.energy_sums(drop)?;
-        Ok(((all.0 - upto.0) + (all.1 - upto.1)) / (2.0 * PI))
+        let m = self.moments(drop)?;
+        Ok(((m.all.0 - m.upto.0) + (m.all.1 - m.upto.1)) / (2.0 * PI))
+    }
+
+    /// The energy and cosine moments of orders 0..=P (see [`moments`]).
+    fn moments(&self, drop: &Droplet) -> Result<moments::Moments> {
+        Ok(moments::moments(&self.optics(drop, 0)?, self.max_order))
     }
 
     /// (Σ over all orders, Σ over p ≤ P) of ∫ I dΩ per polarisation, from the closed form
-    /// Σ_{p=0}^{P} ε_p² T^p = R + (1 − R)² T (1 − (RT)^P)/(1 − RT).
+    /// Σ_{p=0}^{P} ε_p² T^p = R + (1 − R)² T (1 − (RT)^P)/(1 − RT), by adaptive quadrature:
+    /// the reference for [`moments`].
+    #[cfg(test)]
     fn energy_sums(&self, drop: &Droplet) -> Result<((f64, f64), (f64, f64))> {
         let o = self.optics(drop, 0)?;
         let big_p = self.max_order;
         let f = |ti: f64| -> (f64, f64, f64, f64) {
-            let fr = Fresnel::at(o.n, ti);
+            let fr = rays::Fresnel::at(o.n, ti);
             let ct = (1.0 - (ti.sin() / o.n).powi(2)).max(0.0).sqrt();
             let tau = o.kx4 * ct; // attenuation exponent of one chord
             let t = (-tau).exp();
@@ -464,7 +477,9 @@ impl Geometric {
         Ok(((s * all.0, s * all.1), (s * upto.0, s * upto.1)))
     }
 
-    /// Σ_{p≤P} ∫ cos Θ I_p dΩ per polarisation, cos Θ = cos D_p(θᵢ).
+    /// Σ_{p≤P} ∫ cos Θ I_p dΩ per polarisation, cos Θ = cos D_p(θᵢ), by adaptive quadrature
+    /// per order: the reference for [`moments`].
+    #[cfg(test)]
     fn cosine_moment(&self, drop: &Droplet) -> Result<(f64, f64)> {
         let mut acc = (0.0, 0.0);
         for p in 0..=self.max_order {
@@ -539,7 +554,7 @@ fn window_averages(o: &Optics, windows: &[(f64, f64)]) -> Vec<(f64, f64)> {
         let nb = edges.len() - 1;
         let mut e1 = vec![0.0; nb];
         let mut e2 = vec![0.0; nb];
-        o.accumulate(&edges, &mut e1, &mut e2);
+        o.accumulate(&edges, &mut e1, &mut e2, SegmentRule::Short);
         for &(lo, hi) in cluster {
             let i0 = edges.partition_point(|&e| e < lo);
             let i1 = edges.partition_point(|&e| e < hi);
@@ -595,7 +610,8 @@ fn check_edges(edges: &[f64]) -> Result<()> {
 
 fn efficiencies_common(model: &Geometric, drop: &Droplet) -> Result<ModelEfficiencies> {
     check_drop(drop)?;
-    let (all, upto) = model.energy_sums(drop)?;
+    let m = model.moments(drop)?;
+    let (all, upto) = (m.all, m.upto);
     let q_geo = (upto.0 + upto.1) / (2.0 * PI);
     let q_abs = if model.absorption && drop.m().im > 0.0 {
         (1.0 - (all.0 + all.1) / (2.0 * PI)).max(0.0)
@@ -604,7 +620,7 @@ fn efficiencies_common(model: &Geometric, drop: &Droplet) -> Result<ModelEfficie
     };
     let q_diff = if model.diffraction { 1.0 } else { 0.0 };
     let q_sca = q_geo + q_diff;
-    let (c1, c2) = model.cosine_moment(drop)?;
+    let (c1, c2) = m.cosine;
     let cos_geo = (c1 + c2) / (2.0 * PI);
     let cos_diff = if model.diffraction {
         diffraction_mean_cosine(drop.x())
@@ -664,5 +680,47 @@ impl ScatteringModel for Geometric {
 
     fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         efficiencies_common(self, drop)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    /// The all-orders fixed quadrature of [`moments`] against the adaptive quadrature per
+    /// order it replaced (each to 10⁻¹³ relative or 10⁻¹⁸ absolute per unit θᵢ): orders 0 to
+    /// 400, weak to strong absorption (4kx from 0 to 4), n from 1.2 to 2.5. Two quadratures
+    /// each good to 10⁻¹³ relative differ by less than 10⁻¹² of the total energy (π per
+    /// polarisation); measured: 1.2·10⁻¹⁴ at most.
+    #[test]
+    fn all_order_moments_match_the_adaptive_reference() {
+        for (x, m) in [
+            (6000.0, Complex64::new(1.3335, 2e-9)),
+            (1000.0, Complex64::new(1.333, 1e-3)),
+            (100.0, Complex64::new(1.2, 0.0)),
+            (3000.0, Complex64::new(2.5, 1e-5)),
+        ] {
+            let drop = Droplet::new(x * 0.55 / (2.0 * PI), 550.0, m).unwrap();
+            for p in [0, 1, 2, 3, 10, 40, 400] {
+                let g = Geometric::new(p, GeometricTerms::ALL).unwrap();
+                let fast = g.moments(&drop).unwrap();
+                let (all, upto) = g.energy_sums(&drop).unwrap();
+                let cos = g.cosine_moment(&drop).unwrap();
+                for (name, a, b) in [
+                    ("all perp", fast.all.0, all.0),
+                    ("all par", fast.all.1, all.1),
+                    ("upto perp", fast.upto.0, upto.0),
+                    ("upto par", fast.upto.1, upto.1),
+                    ("cos perp", fast.cosine.0, cos.0),
+                    ("cos par", fast.cosine.1, cos.1),
+                ] {
+                    assert!(
+                        (a - b).abs() <= 1e-12 * PI,
+                        "x {x} m {m} P {p} {name}: fast {a} reference {b}"
+                    );
+                }
+            }
+        }
     }
 }

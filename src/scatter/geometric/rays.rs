@@ -144,6 +144,24 @@ pub fn branches(n: f64, p: u32, theta_rad: f64) -> Result<Vec<Branch>> {
     Ok(out)
 }
 
+/// How [`Optics::accumulate`] integrates the energy between two roots.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum SegmentRule {
+    /// Adaptive Gauss–Legendre to 10⁻¹³ relative on every segment (the reference).
+    Adaptive,
+    /// One 8-point Gauss–Legendre panel on short segments, adaptive on the others.
+    Short,
+}
+
+/// The 8-point Gauss–Legendre nodes and weights on [−1, 1], computed once.
+fn gauss_legendre_8() -> &'static (Vec<f64>, Vec<f64>) {
+    static RULE: std::sync::OnceLock<(Vec<f64>, Vec<f64>)> = std::sync::OnceLock::new();
+    RULE.get_or_init(|| {
+        crate::quadrature::gauss_legendre::gauss_legendre(8)
+            .expect("8 is a valid Gauss-Legendre order")
+    })
+}
+
 /// One incidence angle of an order evaluated: sin θᵢ, cos θᵢ, n cos θₜ, θₜ, D_p and
 /// dD_p/dθᵢ.
 #[derive(Debug, Clone, Copy)]
@@ -171,9 +189,12 @@ pub(super) struct Fresnel {
 impl Fresnel {
     pub(super) fn at(n: f64, theta_i: f64) -> Self {
         let (s, ci) = theta_i.sin_cos();
-        let ci = ci.max(0.0);
-        // n cos θₜ = √(n² − sin²θᵢ) and cos θₜ.
-        let nct = (n * n - s * s).max(0.0).sqrt();
+        // n cos θₜ = √(n² − sin²θᵢ).
+        Self::from_cosines(n, ci.max(0.0), (n * n - s * s).max(0.0).sqrt())
+    }
+
+    /// From cos θᵢ and n cos θₜ.
+    pub(super) fn from_cosines(n: f64, ci: f64, nct: f64) -> Self {
         let ct = nct / n;
         let dp = ci + nct;
         let dq = n * ci + ct;
@@ -351,22 +372,9 @@ impl Optics {
     /// ε² T sin θᵢ cos θᵢ / |dD/dθᵢ| (perp, par) of the branch at `r`: the intensity times
     /// sin Θ (divide by sin Θ for |S|²/x²); the same formula as [`Self::point_intensity`].
     pub(super) fn branch_flux(&self, r: &RayPoint) -> (f64, f64) {
-        let n = self.n;
-        let ct = r.nct / n;
-        let dp = r.c + r.nct;
-        let dq = n * r.c + ct;
-        let fr = Fresnel {
-            r_perp: (r.c - r.nct) / dp,
-            r_par: (n * r.c - ct) / dq,
-            t_perp: 4.0 * r.c * r.nct / (dp * dp),
-            t_par: 4.0 * n * r.c * ct / (dq * dq),
-        };
+        let fr = Fresnel::from_cosines(self.n, r.c, r.nct);
         let (a, b) = (fr.eps(self.p, true), fr.eps(self.p, false));
-        let t = if self.kx4 == 0.0 || self.p == 0 {
-            1.0
-        } else {
-            (-self.kx4 * f64::from(self.p) * ct).exp()
-        };
+        let t = self.attenuation_nct(r.nct);
         let dd = r.dd.abs();
         let ratio = if dd > 0.0 {
             r.s * r.c / dd
@@ -511,6 +519,15 @@ impl Optics {
         self.point(x)
     }
 
+    /// exp(−4 k x p cos θₜ) from n cos θₜ.
+    fn attenuation_nct(&self, nct: f64) -> f64 {
+        if self.kx4 == 0.0 || self.p == 0 {
+            1.0
+        } else {
+            (-self.kx4 * f64::from(self.p) * (nct / self.n)).exp()
+        }
+    }
+
     /// ε⊥², ε∥² times the absorption of p chords, at θᵢ.
     fn eps2(&self, ti: f64) -> (f64, f64) {
         let fr = Fresnel::at(self.n, ti);
@@ -532,10 +549,13 @@ impl Optics {
     /// The energy density in θᵢ: ε² T sin θᵢ cos θᵢ (per polarisation); 2π times its
     /// integral over θᵢ is ∫ I dΩ over the angles those rays reach.
     pub(super) fn weight(&self, ti: f64) -> (f64, f64) {
-        let (e1, e2) = self.eps2(ti);
         let (s, c) = ti.sin_cos();
-        let sc = s * c.max(0.0);
-        (e1 * sc, e2 * sc)
+        let c = c.max(0.0);
+        let nct = (self.n * self.n - s * s).max(0.0).sqrt();
+        let fr = Fresnel::from_cosines(self.n, c, nct);
+        let (a, b) = (fr.eps(self.p, true), fr.eps(self.p, false));
+        let sc = s * c * self.attenuation_nct(nct);
+        (a * a * sc, b * b * sc)
     }
 
     /// The point intensity (perp, par) at Θ, summed over branches; +∞ at a caustic.
@@ -568,7 +588,13 @@ impl Optics {
 
     /// Adds, for each bucket [edges[j], edges[j+1]] of folded Θ (ascending edges in
     /// [0, π]), ∫ ε² T sin θᵢ cos θᵢ dθᵢ over the θᵢ whose rays land in it.
-    pub(super) fn accumulate(&self, edges: &[f64], perp: &mut [f64], par: &mut [f64]) {
+    pub(super) fn accumulate(
+        &self,
+        edges: &[f64],
+        perp: &mut [f64],
+        par: &mut [f64],
+        rule: SegmentRule,
+    ) {
         let (pieces, np) = self.pieces();
         let (e_lo, e_hi) = (edges[0], edges[edges.len() - 1]);
         let mut pts: Vec<f64> = Vec::new();
@@ -626,12 +652,33 @@ impl Optics {
                     if j == 0 || j >= edges.len() {
                         continue;
                     }
-                    let (i1, i2) = self.integrate_weight(t0, t1);
+                    let (i1, i2) = match rule {
+                        SegmentRule::Short if (t1 - t0) * f64::from(self.p.max(1)) <= 0.02 => {
+                            self.integrate_weight_short(t0, t1)
+                        }
+                        _ => self.integrate_weight(t0, t1),
+                    };
                     perp[j - 1] += i1;
                     par[j - 1] += i2;
                 }
             }
         }
+    }
+
+    /// ∫ weight dθᵢ over a short [a, b] ((b − a)·max(p, 1) ≤ 0.02) by one 8-point
+    /// Gauss–Legendre panel. The weight is analytic with its nearest complex singularity at
+    /// least acosh(n) from the real axis, and R^{p−1} varies on a scale ≳ 0.1/p, so the rule's
+    /// error, of order (h/scale)^16, is far below 10⁻¹⁶ of the segment's value.
+    pub(super) fn integrate_weight_short(&self, a: f64, b: f64) -> (f64, f64) {
+        let (x, w) = gauss_legendre_8();
+        let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+        let mut s = (0.0, 0.0);
+        for (xi, wi) in x.iter().zip(w) {
+            let v = self.weight(c + h * xi);
+            s.0 += wi * v.0;
+            s.1 += wi * v.1;
+        }
+        (s.0 * h, s.1 * h)
     }
 
     /// ∫ weight dθᵢ over [a, b], adaptive Gauss–Legendre; for p ≥ 4 the interval is first
