@@ -721,3 +721,54 @@ fn sweep_matches_the_per_angle_oracle() {
         }
     }
 }
+
+/// The size sum with the ray branches found once ([`ScatteringModel::size_sum`] of
+/// Geometric) equals the per-radius sum it replaces (`size_sum_by_radius`, the default every
+/// model has): a 500 µm rain drop distribution at 16 radii with water's absorption at 550 nm
+/// (the Taylor path of the chord absorption), without absorption, and with an absorption
+/// strong enough (4kx·P > 1) for the exact path; with and without angles; P = 3 and 10.
+/// Both add the same terms in a different order, so 1e-9 relative is loose by six orders.
+#[test]
+fn size_sum_matches_the_per_radius_sum() {
+    use droplet::scatter::distribution::SizeDistribution;
+    use droplet::scatter::size_sum::size_sum_by_radius;
+    let theta: Vec<f64> = (0..=1800).map(|i| PI * i as f64 / 1800.0).collect();
+    let quad = SizeDistribution::parse("lognormal:0.1", 500.0)
+        .unwrap()
+        .quadrature(16)
+        .unwrap();
+    let (radii, weights) = (quad.radii_um(), quad.weights());
+    for (m, orders) in [
+        (Complex64::new(1.3335, 1.96e-9), 10),
+        (Complex64::new(1.3335, 0.0), 3),
+        (Complex64::new(1.3335, 1e-4), 10),
+    ] {
+        let g = Geometric::new(orders, GeometricTerms::ALL).unwrap();
+        for angles in [Some(&theta[..]), None] {
+            let fast = g.size_sum(radii, weights, 550.0, m, angles).unwrap();
+            let slow = size_sum_by_radius(&g, radii, weights, 550.0, m, angles).unwrap();
+            let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs());
+            for (j, t) in theta.iter().enumerate().take(fast.perp.len()) {
+                assert!(
+                    close(fast.perp[j], slow.perp[j]) && close(fast.par[j], slow.par[j]),
+                    "m {m} P {orders} θ {}°: ({}, {}) against ({}, {})",
+                    t.to_degrees(),
+                    fast.perp[j],
+                    fast.par[j],
+                    slow.perp[j],
+                    slow.par[j]
+                );
+            }
+            assert_eq!(fast.perp.len(), slow.perp.len());
+            assert!(close(fast.a2, slow.a2));
+            for (a, b) in [
+                (fast.ext, slow.ext),
+                (fast.sca, slow.sca),
+                (fast.abs, slow.abs),
+                (fast.sca_g, slow.sca_g),
+            ] {
+                assert!(close(a.unwrap(), b.unwrap()), "{a:?} {b:?}");
+            }
+        }
+    }
+}

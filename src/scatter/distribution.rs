@@ -112,10 +112,10 @@
 //!
 //! # Determinism
 //!
-//! The radii are computed in parallel (rayon) in chunks of consecutive radii, each summed
-//! in order, and the chunks' sums are added in order. The chunk length, at least
-//! [`CHUNK_RADII`] and large enough for at most [`MAX_CHUNKS`] chunks, depends on the number
-//! of radii only, so the result is bit-identical for any number of threads.
+//! The sums over radii are the model's [`size_sum`](crate::scatter::model::ScatteringModel::size_sum):
+//! by default in parallel chunks of consecutive radii ([`CHUNK_RADII`], at most
+//! [`MAX_CHUNKS`]) summed in a fixed order, so the result is bit-identical for any number of
+//! threads (module [`size_sum`](crate::scatter::size_sum)).
 
 use statrs::function::gamma::ln_gamma;
 
@@ -148,10 +148,7 @@ pub const RAIN_RATE_MM_H: Range = Range::open_closed(0.0, 1000.0);
 pub const MAX_RADII: usize = 1 << 20;
 /// Nodes per Gauss–Legendre panel.
 pub const PANEL_POINTS: usize = 8;
-/// The fewest radii per parallel work item.
-pub const CHUNK_RADII: usize = 8;
-/// The most parallel work items (each holds a partial sum per angle).
-pub const MAX_CHUNKS: usize = 256;
+pub use super::size_sum::{CHUNK_RADII, MAX_CHUNKS};
 
 /// Half-width of the Normal and LogNormal intervals, in standard deviations (see the module
 /// documentation for why 4).

@@ -75,6 +75,8 @@ use crate::quadrature::adaptive::adaptive_gauss_legendre;
 use crate::scatter::model::{
     Droplet, Intensities, ModelEfficiencies, ScatteringModel, check_angles,
 };
+use crate::scatter::size_sum::SizeSum;
+use num_complex::Complex64;
 
 /// The largest order P accepted anywhere in this module. Evaluating order p costs O(p) (its
 /// deviation winds ≈ 0.27 p times around the circle), so a model with P orders costs O(P²)
@@ -97,13 +99,14 @@ pub const RAY_INDEX: Range = Range {
 mod interference;
 mod moments;
 mod rays;
+mod sizes;
 
 pub use interference::GeometricInterference;
 pub use rays::{
     Branch, branches, deviation_rad, fold_rad, fresnel_r, order_amplitude_factor,
     rainbow_angle_rad, rainbow_h, rainbow_incidence_rad,
 };
-use rays::{Optics, SegmentRule, check_order};
+use rays::{Optics, check_order};
 
 /// Geometric optics of a sphere as a [`ScatteringModel`] (name `geometric`).
 ///
@@ -341,12 +344,7 @@ impl Geometric {
         check_window(theta_lo_rad, theta_hi_rad)?;
         let mut e1 = [0.0];
         let mut e2 = [0.0];
-        o.accumulate(
-            &[theta_lo_rad, theta_hi_rad],
-            &mut e1,
-            &mut e2,
-            SegmentRule::Adaptive,
-        );
+        o.accumulate(&[theta_lo_rad, theta_hi_rad], &mut e1, &mut e2);
         let solid = cos_difference(theta_lo_rad, theta_hi_rad);
         Ok((e1[0] / solid, e2[0] / solid))
     }
@@ -372,7 +370,7 @@ impl Geometric {
                 let o = self.optics(drop, p)?;
                 let mut e1 = vec![0.0; nb];
                 let mut e2 = vec![0.0; nb];
-                o.accumulate(edges_rad, &mut e1, &mut e2, SegmentRule::Adaptive);
+                o.accumulate(edges_rad, &mut e1, &mut e2);
                 Ok((e1, e2))
             })
             .collect();
@@ -536,7 +534,7 @@ fn ascending(theta: &[f64]) -> Vec<usize> {
 /// The solid-angle mean intensity of one order over each window [lo, hi] (windows in
 /// ascending order of lo and of hi, lo < hi): [`Geometric::order_intensity_averaged`] for
 /// each, computed once per cluster of overlapping windows as bucket integrals between all
-/// their edges, each window the sum of its buckets.
+/// their edges ([`Optics::sweep_buckets`]), each window the sum of its buckets.
 fn window_averages(o: &Optics, windows: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let mut out = Vec::with_capacity(windows.len());
     let mut start = 0;
@@ -554,7 +552,7 @@ fn window_averages(o: &Optics, windows: &[(f64, f64)]) -> Vec<(f64, f64)> {
         let nb = edges.len() - 1;
         let mut e1 = vec![0.0; nb];
         let mut e2 = vec![0.0; nb];
-        o.accumulate(&edges, &mut e1, &mut e2, SegmentRule::Short);
+        o.sweep_buckets(&edges, &mut e1, &mut e2);
         for &(lo, hi) in cluster {
             let i0 = edges.partition_point(|&e| e < lo);
             let i1 = edges.partition_point(|&e| e < hi);
@@ -680,6 +678,22 @@ impl ScatteringModel for Geometric {
 
     fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         efficiencies_common(self, drop)
+    }
+
+    /// The ray branches once for every radius (module `sizes`): Σ w a² I over the radii
+    /// equal to the per-radius sum to rounding (tested against it).
+    fn size_sum(
+        &self,
+        radii_um: &[f64],
+        weights: &[f64],
+        wavelength_nm: f64,
+        m: Complex64,
+        theta_rad: Option<&[f64]>,
+    ) -> Result<SizeSum> {
+        let drops = sizes::Drops::new(radii_um, weights, wavelength_nm, m)?;
+        check_drop(&drops.drops[0])?;
+        let orders: Vec<u32> = (0..=self.max_order).collect();
+        self.geometric_size_sum(&drops, theta_rad, &orders)
     }
 }
 

@@ -12,6 +12,7 @@
 //!   their radius quadrature, and any model averaged over them; [`convergence`]: how many
 //!   radii an average needs.
 //! * [`diffraction`]: Fraunhofer diffraction by the drop's cross-section.
+//! * [`size_sum`]: the sums over radii a size average is made of.
 
 pub mod airy;
 pub mod convergence;
@@ -22,3 +23,4 @@ pub mod geometric;
 pub mod mie;
 pub mod model;
 pub mod ray_mc;
+pub mod size_sum;

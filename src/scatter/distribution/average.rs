@@ -3,11 +3,11 @@
 //! [parent module](super) for what is averaged and for the determinism of the sum).
 
 use num_complex::Complex64;
-use rayon::prelude::*;
 
-use super::{CHUNK_RADII, MAX_CHUNKS, RadiusQuadrature, SizeDistribution};
-use crate::error::{Error, Result};
+use super::{RadiusQuadrature, SizeDistribution};
+use crate::error::Result;
 use crate::scatter::model::{Droplet, ScatteringModel, check_angles};
+use crate::scatter::size_sum::SizeSum;
 
 /// The number-weighted mean scattering of one drop of a distribution at one wavelength,
 /// from [`size_average`].
@@ -62,47 +62,6 @@ impl SizeAveraged {
     }
 }
 
-/// Sums over a run of radii: Σ w a² I per angle and polarisation, Σ w a², Σ w a² Q, and
-/// Σ w a² Q_sca g. `None` once any radius lacks the quantity.
-struct Partial {
-    perp: Vec<f64>,
-    par: Vec<f64>,
-    a2: f64,
-    ext: Option<f64>,
-    sca: Option<f64>,
-    abs: Option<f64>,
-    sca_g: Option<f64>,
-}
-
-impl Partial {
-    fn new(angles: usize) -> Self {
-        Self {
-            perp: vec![0.0; angles],
-            par: vec![0.0; angles],
-            a2: 0.0,
-            ext: Some(0.0),
-            sca: Some(0.0),
-            abs: Some(0.0),
-            sca_g: Some(0.0),
-        }
-    }
-
-    fn add(&mut self, other: &Partial) {
-        for (s, o) in self.perp.iter_mut().zip(&other.perp) {
-            *s += o;
-        }
-        for (s, o) in self.par.iter_mut().zip(&other.par) {
-            *s += o;
-        }
-        self.a2 += other.a2;
-        let join = |s: Option<f64>, o: Option<f64>| Some(s? + o?);
-        self.ext = join(self.ext, other.ext);
-        self.sca = join(self.sca, other.sca);
-        self.abs = join(self.abs, other.abs);
-        self.sca_g = join(self.sca_g, other.sca_g);
-    }
-}
-
 /// How [`size_average_with_rule`] places its radii.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -146,60 +105,15 @@ pub fn size_average(
 }
 
 /// Σ over the radii of `quad` of w a² times each quantity (the intensities only when
-/// `theta_rad` is given), in parallel chunks summed in order.
+/// `theta_rad` is given): the model's [`ScatteringModel::size_sum`].
 fn accumulate(
     model: &dyn ScatteringModel,
     quad: &RadiusQuadrature,
     wavelength_nm: f64,
     m: Complex64,
     theta_rad: Option<&[f64]>,
-) -> Result<Partial> {
-    let n_angles = theta_rad.map_or(0, <[f64]>::len);
-    // The chunking depends on the count only, never on the threads.
-    let chunk = CHUNK_RADII.max(quad.len().div_ceil(MAX_CHUNKS));
-    let chunks: Vec<Result<Partial>> = (0..quad.len().div_ceil(chunk))
-        .into_par_iter()
-        .map(|c| {
-            let mut part = Partial::new(n_angles);
-            let end = ((c + 1) * chunk).min(quad.len());
-            for i in c * chunk..end {
-                let a = quad.radius_um[i];
-                let wa2 = quad.weight[i] * a * a;
-                let drop = Droplet::new(a, wavelength_nm, m)?;
-                if let Some(theta_rad) = theta_rad {
-                    let int = model.intensities(&drop, theta_rad)?;
-                    if int.perp.len() != n_angles || int.par.len() != n_angles {
-                        return Err(Error::InvalidInput {
-                            name: "model",
-                            reason: format!(
-                                "{} returned {} and {} intensities for {n_angles} angles",
-                                model.name(),
-                                int.perp.len(),
-                                int.par.len()
-                            ),
-                        });
-                    }
-                    for j in 0..n_angles {
-                        part.perp[j] += wa2 * int.perp[j];
-                        part.par[j] += wa2 * int.par[j];
-                    }
-                }
-                let q = model.efficiencies(&drop)?;
-                part.a2 += wa2;
-                let add = |s: Option<f64>, v: Option<f64>| Some(s? + wa2 * v?);
-                part.ext = add(part.ext, q.q_ext);
-                part.sca = add(part.sca, q.q_sca);
-                part.abs = add(part.abs, q.q_abs);
-                part.sca_g = add(part.sca_g, q.q_sca.zip(q.g).map(|(s, g)| s * g));
-            }
-            Ok(part)
-        })
-        .collect();
-    let mut total = Partial::new(n_angles);
-    for part in chunks {
-        total.add(&part?);
-    }
-    Ok(total)
+) -> Result<SizeSum> {
+    model.size_sum(quad.radii_um(), quad.weights(), wavelength_nm, m, theta_rad)
 }
 
 /// [`size_average`] with the radii placed by `rule`. With [`RadiusRule::EqualArea`] the

@@ -144,21 +144,14 @@ pub fn branches(n: f64, p: u32, theta_rad: f64) -> Result<Vec<Branch>> {
     Ok(out)
 }
 
-/// How [`Optics::accumulate`] integrates the energy between two roots.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum SegmentRule {
-    /// Adaptive Gauss–Legendre to 10⁻¹³ relative on every segment (the reference).
-    Adaptive,
-    /// One 8-point Gauss–Legendre panel on short segments, adaptive on the others.
-    Short,
-}
-
-/// The 8-point Gauss–Legendre nodes and weights on [−1, 1], computed once.
-fn gauss_legendre_8() -> &'static (Vec<f64>, Vec<f64>) {
-    static RULE: std::sync::OnceLock<(Vec<f64>, Vec<f64>)> = std::sync::OnceLock::new();
-    RULE.get_or_init(|| {
-        crate::quadrature::gauss_legendre::gauss_legendre(8)
-            .expect("8 is a valid Gauss-Legendre order")
+/// The 4- and 8-point Gauss–Legendre nodes and weights on [−1, 1], computed once.
+fn gauss_legendre_short() -> &'static [(Vec<f64>, Vec<f64>); 2] {
+    static RULES: std::sync::OnceLock<[(Vec<f64>, Vec<f64>); 2]> = std::sync::OnceLock::new();
+    RULES.get_or_init(|| {
+        [4, 8].map(|n| {
+            crate::quadrature::gauss_legendre::gauss_legendre(n)
+                .expect("4 and 8 are valid Gauss-Legendre orders")
+        })
     })
 }
 
@@ -173,6 +166,42 @@ pub(super) struct RayPoint {
     pub(super) tt: f64,
     pub(super) d: f64,
     pub(super) dd: f64,
+}
+
+/// A monotone sub-piece of D_p in θᵢ ∈ [t_start, t_end] between two multiples of π (kπ and
+/// (k + 1)π), on which the folded angle runs over [th_min, th_max].
+#[derive(Debug, Clone, Copy)]
+struct SubPiece {
+    /// D grows with θᵢ.
+    inc: bool,
+    /// k is even: Θ = D − kπ (else (k + 1)π − D).
+    even: bool,
+    kpi: f64,
+    k1pi: f64,
+    /// The folded angle at the upper end in D.
+    th_b: f64,
+    /// Whether that end belongs to this sub-piece (it does not at an interior kπ).
+    include_b: bool,
+    th_min: f64,
+    th_max: f64,
+    t_start: f64,
+    t_end: f64,
+}
+
+impl SubPiece {
+    /// θᵢ grows with the folded angle: D grows with both or with neither.
+    fn ascending(&self) -> bool {
+        self.inc == self.even
+    }
+
+    /// The D of this sub-piece whose folded angle is `th`.
+    fn deviation_at(&self, th: f64) -> f64 {
+        if self.even {
+            self.kpi + th
+        } else {
+            self.k1pi - th
+        }
+    }
 }
 
 /// Fresnel coefficients at one incidence angle.
@@ -396,6 +425,37 @@ impl Optics {
     /// bracket safeguards; a root is accepted once the Newton step is ≤ 10⁻⁹ rad (its error
     /// is then of order D″/D′ · 10⁻¹⁸). One evaluation of D per branch is typical.
     pub(super) fn sweep(&self, theta: &[f64], idx: &[usize], mut f: impl FnMut(usize, &RayPoint)) {
+        for sp in self.sub_pieces() {
+            let r0 = idx.partition_point(|&j| theta[j] < sp.th_min);
+            let r1 = idx.partition_point(|&j| theta[j] <= sp.th_max);
+            if r1 <= r0 {
+                continue;
+            }
+            let mut prev = self.point(sp.t_start);
+            let mut visit = |j: usize, prev: &mut RayPoint| {
+                if !sp.include_b && theta[j] == sp.th_b {
+                    return;
+                }
+                let r = self.continue_root(prev, sp.t_end, sp.inc, sp.deviation_at(theta[j]));
+                f(j, &r);
+                *prev = r;
+            };
+            if sp.ascending() {
+                for &j in &idx[r0..r1] {
+                    visit(j, &mut prev);
+                }
+            } else {
+                for &j in idx[r0..r1].iter().rev() {
+                    visit(j, &mut prev);
+                }
+            }
+        }
+    }
+
+    /// The monotone sub-pieces of D_p: each monotone piece cut at the multiples of π, where
+    /// the folded angle is monotone in θᵢ.
+    fn sub_pieces(&self) -> Vec<SubPiece> {
+        let mut out = Vec::new();
         let (pieces, np) = self.pieces();
         for &(u, v) in &pieces[..np] {
             let (pu, pv) = (self.point(u), self.point(v));
@@ -429,7 +489,6 @@ impl Optics {
                 } else {
                     fold(b)
                 };
-                let include_b = b == dmax;
                 let (du, dv) = (pu.d, pv.d);
                 let ta = if a == dmin {
                     p_lo.ti
@@ -441,33 +500,82 @@ impl Optics {
                 } else {
                     self.solve(u, v, du, dv, b)
                 };
-                let (t_start, t_end) = (ta.min(tb), ta.max(tb));
-                let (th_min, th_max) = (th_a.min(th_b), th_a.max(th_b));
-                let r0 = idx.partition_point(|&j| theta[j] < th_min);
-                let r1 = idx.partition_point(|&j| theta[j] <= th_max);
-                if r1 <= r0 {
-                    continue;
-                }
-                let to_d = |th: f64| if even { kpi + th } else { k1pi - th };
-                let mut prev = self.point(t_start);
-                let mut visit = |j: usize, prev: &mut RayPoint| {
-                    if !include_b && theta[j] == th_b {
-                        return;
-                    }
-                    let target = to_d(theta[j]);
-                    let r = self.continue_root(prev, t_end, inc, target);
-                    f(j, &r);
-                    *prev = r;
-                };
-                // θᵢ grows with θ when D grows with both or with neither.
-                if inc == even {
-                    for &j in &idx[r0..r1] {
-                        visit(j, &mut prev);
-                    }
+                out.push(SubPiece {
+                    inc,
+                    even,
+                    kpi,
+                    k1pi,
+                    th_b,
+                    include_b: b == dmax,
+                    th_min: th_a.min(th_b),
+                    th_max: th_a.max(th_b),
+                    t_start: ta.min(tb),
+                    t_end: ta.max(tb),
+                });
+            }
+        }
+        out
+    }
+
+    /// Adds, for each bucket [edges[j], edges[j+1]] of folded Θ (ascending edges in
+    /// [0, π]), ∫ ε² T sin θᵢ cos θᵢ dθᵢ over the θᵢ whose rays land in it: what
+    /// [`Self::accumulate`] adds, with the edges' roots found by continuation along each
+    /// sub-piece and each short segment integrated by one Gauss–Legendre panel
+    /// ([`Self::integrate_weight_short`]).
+    pub(super) fn sweep_buckets(&self, edges: &[f64], perp: &mut [f64], par: &mut [f64]) {
+        let (e_lo, e_hi) = (edges[0], edges[edges.len() - 1]);
+        let mut ths: Vec<f64> = Vec::new();
+        for sp in self.sub_pieces() {
+            let lo = sp.th_min.max(e_lo);
+            let hi = sp.th_max.min(e_hi);
+            if hi <= lo {
+                continue;
+            }
+            // The folded angles of the segment ends, ascending: lo, the edges inside, hi;
+            // segment s lies in bucket j0 − 1 + s.
+            let j0 = edges.partition_point(|&e| e <= lo);
+            let j1 = edges.partition_point(|&e| e < hi);
+            ths.clear();
+            ths.push(lo);
+            ths.extend_from_slice(&edges[j0..j1]);
+            ths.push(hi);
+            let nseg = ths.len() - 1;
+            let root_at = |th: f64, prev: &RayPoint| {
+                if th == sp.th_min || th == sp.th_max {
+                    // A sub-piece end: its θᵢ is known.
+                    let at_start = (th == sp.th_min) == sp.ascending();
+                    self.point(if at_start { sp.t_start } else { sp.t_end })
                 } else {
-                    for &j in idx[r0..r1].iter().rev() {
-                        visit(j, &mut prev);
-                    }
+                    self.continue_root(prev, sp.t_end, sp.inc, sp.deviation_at(th))
+                }
+            };
+            let mut prev = self.point(sp.t_start);
+            let mut add = |s: usize, t0: f64, t1: f64| {
+                let (a, b) = if (t1 - t0) * f64::from(self.p.max(1)) <= 0.02 {
+                    self.integrate_weight_short(t0, t1)
+                } else {
+                    self.integrate_weight(t0, t1)
+                };
+                perp[j0 - 1 + s] += a;
+                par[j0 - 1 + s] += b;
+            };
+            if sp.ascending() {
+                let mut t_prev = root_at(ths[0], &prev);
+                prev = t_prev;
+                for s in 0..nseg {
+                    let r = root_at(ths[s + 1], &prev);
+                    add(s, t_prev.ti.min(r.ti), t_prev.ti.max(r.ti));
+                    t_prev = r;
+                    prev = r;
+                }
+            } else {
+                let mut t_prev = root_at(ths[nseg], &prev);
+                prev = t_prev;
+                for s in (0..nseg).rev() {
+                    let r = root_at(ths[s], &prev);
+                    add(s, t_prev.ti.min(r.ti), t_prev.ti.max(r.ti));
+                    t_prev = r;
+                    prev = r;
                 }
             }
         }
@@ -588,13 +696,7 @@ impl Optics {
 
     /// Adds, for each bucket [edges[j], edges[j+1]] of folded Θ (ascending edges in
     /// [0, π]), ∫ ε² T sin θᵢ cos θᵢ dθᵢ over the θᵢ whose rays land in it.
-    pub(super) fn accumulate(
-        &self,
-        edges: &[f64],
-        perp: &mut [f64],
-        par: &mut [f64],
-        rule: SegmentRule,
-    ) {
+    pub(super) fn accumulate(&self, edges: &[f64], perp: &mut [f64], par: &mut [f64]) {
         let (pieces, np) = self.pieces();
         let (e_lo, e_hi) = (edges[0], edges[edges.len() - 1]);
         let mut pts: Vec<f64> = Vec::new();
@@ -652,12 +754,7 @@ impl Optics {
                     if j == 0 || j >= edges.len() {
                         continue;
                     }
-                    let (i1, i2) = match rule {
-                        SegmentRule::Short if (t1 - t0) * f64::from(self.p.max(1)) <= 0.02 => {
-                            self.integrate_weight_short(t0, t1)
-                        }
-                        _ => self.integrate_weight(t0, t1),
-                    };
+                    let (i1, i2) = self.integrate_weight(t0, t1);
                     perp[j - 1] += i1;
                     par[j - 1] += i2;
                 }
@@ -665,12 +762,19 @@ impl Optics {
         }
     }
 
-    /// ∫ weight dθᵢ over a short [a, b] ((b − a)·max(p, 1) ≤ 0.02) by one 8-point
-    /// Gauss–Legendre panel. The weight is analytic with its nearest complex singularity at
-    /// least acosh(n) from the real axis, and R^{p−1} varies on a scale ≳ 0.1/p, so the rule's
-    /// error, of order (h/scale)^16, is far below 10⁻¹⁶ of the segment's value.
+    /// ∫ weight dθᵢ over a short [a, b] (h = b − a, h·max(p, 1) ≤ 0.02) by one
+    /// Gauss–Legendre panel, 4 points if h·max(p, 1) ≤ 0.005, else 8. The weight is
+    /// analytic with its nearest complex singularity at least acosh(n) from the real axis,
+    /// and R^{p−1} varies on a scale s ≳ 0.1/p (d ln|r|/dθᵢ ≤ 2n/cos θₜ at grazing), so the
+    /// n-point rule errs by about (n!)⁴/((2n + 1)((2n)!)²) (h/s)^{2n} of the segment's value:
+    /// 2·10⁻⁵ · 0.05⁸ ≈ 10⁻¹⁵ for 4 points, 4·10⁻¹⁰ · 0.2¹⁶ ≈ 10⁻²¹ for 8.
     pub(super) fn integrate_weight_short(&self, a: f64, b: f64) -> (f64, f64) {
-        let (x, w) = gauss_legendre_8();
+        let rules = gauss_legendre_short();
+        let (x, w) = if (b - a) * f64::from(self.p.max(1)) <= 0.005 {
+            &rules[0]
+        } else {
+            &rules[1]
+        };
         let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
         let mut s = (0.0, 0.0);
         for (xi, wi) in x.iter().zip(w) {

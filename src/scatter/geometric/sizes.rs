@@ -1,0 +1,204 @@
+//! [`Geometric`]'s size sums: the ray branches once per wavelength for every radius of a
+//! distribution.
+//!
+//! The branches θᵢ of order p reaching Θ, their Fresnel factors and spreading depend on the
+//! index only. The radius enters in three places, each handled per radius here:
+//! * the chord absorption exp(−4kx p cos θₜ) of each branch, summed over the radii as
+//!   Σᵣ wᵣ aᵣ² e^{−κᵣ p cos θₜ} (κᵣ = 4k xᵣ) — by its Taylor series in κ from per-radius
+//!   moments when max κᵣ p ≤ 1, exactly (one exponential per radius) beyond;
+//! * the caustic windows (width ∝ x^{−2/3}): an angle within a radius's window of order p
+//!   takes that radius's window average instead of the point value;
+//! * Fraunhofer diffraction, per radius and angle.
+
+use std::f64::consts::PI;
+
+use num_complex::Complex64;
+use rayon::prelude::*;
+
+use super::rays::Optics;
+use super::{Geometric, ascending, diffraction_intensity, rainbow_angle_rad, window_averages};
+use crate::error::Result;
+use crate::scatter::model::{Droplet, check_angles};
+use crate::scatter::size_sum::{SizeSum, check_radii};
+
+/// Terms of the absorption's Taylor series (its remainder (κp)^{N+1}/(N+1)! ≤ 1/19! for
+/// κp ≤ 1, below 10⁻¹⁶ of the sum, whose terms alternate and never exceed e^{κp} ≤ e of it).
+const TAYLOR_TERMS: usize = 19;
+
+/// The drops of one size sum: radii with their weights w a², at one wavelength and index.
+pub(crate) struct Drops {
+    pub(crate) drops: Vec<Droplet>,
+    pub(crate) wa2: Vec<f64>,
+}
+
+impl Drops {
+    pub(crate) fn new(
+        radii_um: &[f64],
+        weights: &[f64],
+        wavelength_nm: f64,
+        m: Complex64,
+    ) -> Result<Self> {
+        check_radii(radii_um, weights)?;
+        let drops = radii_um
+            .iter()
+            .map(|&a| Droplet::new(a, wavelength_nm, m))
+            .collect::<Result<Vec<_>>>()?;
+        let wa2 = radii_um
+            .iter()
+            .zip(weights)
+            .map(|(a, w)| w * a * a)
+            .collect();
+        Ok(Self { drops, wa2 })
+    }
+}
+
+impl Geometric {
+    /// Σᵣ wᵣ aᵣ² I_p,r(Θⱼ) of order p over the drops: [`Geometric::order_intensities`] at
+    /// each radius, weighted and summed, with the branches found once.
+    pub(crate) fn order_size_sum(
+        &self,
+        drops: &Drops,
+        p: u32,
+        theta_rad: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        let nr = drops.drops.len();
+        let optics: Vec<Optics> = drops
+            .drops
+            .iter()
+            .map(|d| self.optics(d, p))
+            .collect::<Result<_>>()?;
+        let widths: Vec<f64> = drops
+            .drops
+            .iter()
+            .map(|d| self.caustic_window_rad(d, p))
+            .collect::<Result<_>>()?;
+        let n = optics[0].n;
+        let rainbow = rainbow_angle_rad(n, p).ok();
+        // Radii by decreasing window: those whose window holds an angle come first.
+        let mut by_width: Vec<usize> = (0..nr).collect();
+        by_width.sort_by(|&a, &b| widths[b].total_cmp(&widths[a]));
+        let sorted_w: Vec<f64> = by_width.iter().map(|&r| widths[r]).collect();
+        // Moments of the radii outside the first k windows: Σ w a² (κ p)^n/n! as a
+        // polynomial in cos θₜ, one row per k (row k over by_width[k..]).
+        let kappa: Vec<f64> = optics.iter().map(|o| o.kx4 * f64::from(p)).collect();
+        let kappa_max = kappa.iter().copied().fold(0.0, f64::max);
+        let absorbing = kappa_max > 0.0;
+        let taylor = absorbing && kappa_max <= 1.0;
+        let terms = if taylor { TAYLOR_TERMS } else { 1 };
+        let mut moments = vec![0.0; (nr + 1) * terms];
+        for k in (0..nr).rev() {
+            let r = by_width[k];
+            for t in 0..terms {
+                moments[k * terms + t] = moments[(k + 1) * terms + t];
+            }
+            let mut c = drops.wa2[r];
+            for t in 0..terms {
+                moments[k * terms + t] += c;
+                c *= -kappa[r] / (t + 1) as f64;
+            }
+        }
+        let idx = ascending(theta_rad);
+        // How many radii hold each angle in their window of this order.
+        let inside: Vec<usize> = theta_rad
+            .iter()
+            .map(|&t| {
+                let dist = rainbow
+                    .map_or(f64::INFINITY, |tr| (t - tr).abs())
+                    .min(t)
+                    .min(PI - t);
+                sorted_w.partition_point(|&w| w > dist)
+            })
+            .collect();
+        let points: Vec<usize> = idx.iter().copied().filter(|&j| inside[j] < nr).collect();
+        let mut perp = vec![0.0; theta_rad.len()];
+        let mut par = vec![0.0; theta_rad.len()];
+        let rays = Optics::new(n, p, 0.0);
+        rays.sweep(theta_rad, &points, |j, r| {
+            let (a, b) = rays.branch_flux(r);
+            let k = inside[j];
+            let factor = if !absorbing {
+                moments[k * terms]
+            } else if taylor {
+                let ct = r.nct / n;
+                let row = &moments[k * terms..(k + 1) * terms];
+                row.iter().rev().fold(0.0, |acc, &m| acc * ct + m)
+            } else {
+                let ct = r.nct / n;
+                by_width[k..]
+                    .iter()
+                    .map(|&q| drops.wa2[q] * (-kappa[q] * ct).exp())
+                    .sum()
+            };
+            let sin_theta = theta_rad[j].sin();
+            perp[j] += a * factor / sin_theta;
+            par[j] += b * factor / sin_theta;
+        });
+        for (k, &r) in by_width.iter().enumerate() {
+            let windowed: Vec<usize> = idx.iter().copied().filter(|&j| inside[j] > k).collect();
+            if windowed.is_empty() {
+                continue;
+            }
+            let w = widths[r];
+            let windows: Vec<(f64, f64)> = windowed
+                .iter()
+                .map(|&j| {
+                    let t = theta_rad[j];
+                    ((t - 0.5 * w).max(0.0), (t + 0.5 * w).min(PI))
+                })
+                .collect();
+            for (i, (a, b)) in window_averages(&optics[r], &windows)
+                .into_iter()
+                .enumerate()
+            {
+                perp[windowed[i]] += drops.wa2[r] * a;
+                par[windowed[i]] += drops.wa2[r] * b;
+            }
+        }
+        Ok((perp, par))
+    }
+
+    /// The size sum of orders 0..=P, diffraction and the efficiencies.
+    pub(crate) fn geometric_size_sum(
+        &self,
+        drops: &Drops,
+        theta_rad: Option<&[f64]>,
+        orders: &[u32],
+    ) -> Result<SizeSum> {
+        let n_angles = theta_rad.map_or(0, <[f64]>::len);
+        let mut sum = SizeSum::new(n_angles);
+        if let Some(theta_rad) = theta_rad {
+            check_angles(theta_rad)?;
+            let parts: Vec<(Vec<f64>, Vec<f64>)> = orders
+                .par_iter()
+                .map(|&p| self.order_size_sum(drops, p, theta_rad))
+                .collect::<Result<_>>()?;
+            for (a, b) in &parts {
+                for j in 0..n_angles {
+                    sum.perp[j] += a[j];
+                    sum.par[j] += b[j];
+                }
+            }
+            if self.diffraction {
+                let d: Vec<f64> = theta_rad
+                    .par_iter()
+                    .map(|&t| {
+                        drops
+                            .drops
+                            .iter()
+                            .zip(&drops.wa2)
+                            .map(|(drop, wa2)| wa2 * diffraction_intensity(drop.x(), t))
+                            .sum()
+                    })
+                    .collect();
+                for ((a, b), d) in sum.perp.iter_mut().zip(&mut sum.par).zip(&d) {
+                    *a += d;
+                    *b += d;
+                }
+            }
+        }
+        for (drop, &wa2) in drops.drops.iter().zip(&drops.wa2) {
+            sum.add_efficiencies(wa2, &super::efficiencies_common(self, drop)?);
+        }
+        Ok(sum)
+    }
+}
