@@ -65,29 +65,60 @@ pub fn bow_intensity(
     theta_rad: f64,
     transmission: f64,
 ) -> Result<(f64, f64)> {
-    let h = wavefront_h(n, p)?;
-    let theta_r = super::geometric::rainbow_angle_rad(n, p)?;
-    let theta_i = ((n * n - 1.0) / (f64::from(p).powi(2) - 1.0)).sqrt().acos();
-    let delta = if lit_side_above(n, p) {
-        theta_rad - theta_r
-    } else {
-        theta_r - theta_rad
-    };
-    let w = x.powf(2.0 / 3.0) * h.powf(-1.0 / 3.0) * delta;
-    let ai = airy_ai(-w)?;
-    let sin_t = theta_rad.sin();
-    if sin_t <= 0.0 {
-        // The azimuthal factor diverges only at Θ = 0, π, far outside any bow's Airy region
-        // for n in (1, p); the Airy amplitude there is the geometric limit, handled by the
-        // caller's join.
-        return Ok((0.0, 0.0));
+    Bow::new(x, n, p, transmission)?.at(theta_rad)
+}
+
+/// What [`bow_intensity`] needs of one bow (order, drop, index), computed once for the
+/// angles it is asked at.
+#[derive(Debug, Clone, Copy)]
+struct Bow {
+    theta_r: f64,
+    lit_above: bool,
+    /// x^{2/3} h^{−1/3}: the Airy variable per radian.
+    scale: f64,
+    /// 2π x^{1/3} h^{−2/3} sin θᵢ,R × transmission.
+    amplitude: f64,
+    e_perp2: f64,
+    e_par2: f64,
+}
+
+impl Bow {
+    fn new(x: f64, n: f64, p: u32, transmission: f64) -> Result<Self> {
+        let h = wavefront_h(n, p)?;
+        let theta_r = super::geometric::rainbow_angle_rad(n, p)?;
+        let theta_i = ((n * n - 1.0) / (f64::from(p).powi(2) - 1.0)).sqrt().acos();
+        let (e_perp, e_par) = rainbow_fresnel(n, p);
+        Ok(Self {
+            theta_r,
+            lit_above: lit_side_above(n, p),
+            scale: x.powf(2.0 / 3.0) * h.powf(-1.0 / 3.0),
+            amplitude: 2.0 * std::f64::consts::PI * x.cbrt() * h.powf(-2.0 / 3.0) * theta_i.sin(),
+            e_perp2: e_perp * e_perp,
+            e_par2: e_par * e_par,
+        })
+        .map(|b| Self {
+            amplitude: b.amplitude * transmission,
+            ..b
+        })
     }
-    let common = 2.0 * std::f64::consts::PI * x.cbrt() * h.powf(-2.0 / 3.0) * theta_i.sin() / sin_t
-        * ai
-        * ai
-        * transmission;
-    let (e_perp, e_par) = rainbow_fresnel(n, p);
-    Ok((e_perp * e_perp * common, e_par * e_par * common))
+
+    fn at(&self, theta_rad: f64) -> Result<(f64, f64)> {
+        let delta = if self.lit_above {
+            theta_rad - self.theta_r
+        } else {
+            self.theta_r - theta_rad
+        };
+        let ai = airy_ai(-(self.scale * delta))?;
+        let sin_t = theta_rad.sin();
+        if sin_t <= 0.0 {
+            // The azimuthal factor diverges only at Θ = 0, π, far outside any bow's Airy
+            // region for n in (1, p); the Airy amplitude there is the geometric limit,
+            // handled by the caller's join.
+            return Ok((0.0, 0.0));
+        }
+        let common = self.amplitude / sin_t * ai * ai;
+        Ok((self.e_perp2 * common, self.e_par2 * common))
+    }
 }
 
 #[cfg(test)]
@@ -110,6 +141,57 @@ mod tests {
             assert!(airy_ai(-z).unwrap().abs() < 1e-6, "Ai(-{z})");
         }
         assert_eq!(airy_ai(200.0).unwrap(), 0.0);
+    }
+
+    /// The vectorised model (one sweep per order, the bows blended per radius) against the
+    /// per-angle evaluation it replaced, kept here as the oracle: orders 2 and 3 by
+    /// `bow_orders`, the others by `order_intensity`, plus diffraction. 1e-9 relative: both
+    /// add the same terms, with roots and window integrals good to ~1e-13.
+    #[test]
+    fn vectorised_model_matches_the_per_angle_oracle() {
+        use crate::scatter::geometric::diffraction_intensity;
+        use crate::scatter::model::{Droplet, ScatteringModel};
+        use crate::scatter::size_sum::size_sum_by_radius;
+        let theta: Vec<f64> = (0..=1800)
+            .map(|i| std::f64::consts::PI * i as f64 / 1800.0)
+            .collect();
+        let m = num_complex::Complex64::new(1.3335, 1.96e-9);
+        let model = AiryModel::new(10).unwrap();
+        for radius in [50.0, 500.0] {
+            let drop = Droplet::new(radius, 550.0, m).unwrap();
+            let fast = model.intensities(&drop, &theta).unwrap();
+            for (j, &t) in theta.iter().enumerate() {
+                let (mut a, mut b) = model.bow_orders(&drop, t).unwrap();
+                for p in (0..=10).filter(|p| *p != 2 && *p != 3) {
+                    let (u, v) = model.geometric.order_intensity(&drop, p, t).unwrap();
+                    a += u;
+                    b += v;
+                }
+                let d = diffraction_intensity(drop.x(), t);
+                let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs());
+                assert!(
+                    close(fast.perp[j], a + d) && close(fast.par[j], b + d),
+                    "a {radius} µm θ {}°: ({}, {}) oracle ({}, {})",
+                    t.to_degrees(),
+                    fast.perp[j],
+                    fast.par[j],
+                    a + d,
+                    b + d
+                );
+            }
+        }
+        // The size sum over 8 radii against the per-radius default.
+        let radii = [400.0, 430.0, 460.0, 490.0, 510.0, 540.0, 570.0, 600.0];
+        let weights = [0.05, 0.1, 0.15, 0.2, 0.2, 0.15, 0.1, 0.05];
+        let fast = model
+            .size_sum(&radii, &weights, 550.0, m, Some(&theta))
+            .unwrap();
+        let slow = size_sum_by_radius(&model, &radii, &weights, 550.0, m, Some(&theta)).unwrap();
+        for j in 0..theta.len() {
+            let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs());
+            assert!(close(fast.perp[j], slow.perp[j]) && close(fast.par[j], slow.par[j]));
+        }
+        assert!((fast.sca.unwrap() - slow.sca.unwrap()).abs() <= 1e-12 * slow.sca.unwrap());
     }
 
     #[test]
@@ -161,7 +243,28 @@ impl AiryModel {
         })
     }
 
-    /// Orders 2 and 3 at Θ: Airy, blended into geometric optics on the far lit side.
+    /// The weight of geometric optics in the blend of order p at Θ for size parameter x:
+    /// 0 up to `blend_start` Airy widths on the lit side (and on the whole dark side), 1 from
+    /// `blend_end`, a smooth cubic between.
+    fn blend(&self, x: f64, n: f64, p: u32) -> Result<impl Fn(f64) -> f64 + use<>> {
+        let h = wavefront_h(n, p)?;
+        let theta_r = super::geometric::rainbow_angle_rad(n, p)?;
+        let width = h.cbrt() * x.powf(-2.0 / 3.0);
+        let (start, end) = (self.blend_start, self.blend_end);
+        Ok(move |theta_rad: f64| {
+            let delta = if p == 2 {
+                theta_rad - theta_r
+            } else {
+                theta_r - theta_rad
+            };
+            let s = ((delta / width - start) / (end - start)).clamp(0.0, 1.0);
+            s * s * (3.0 - 2.0 * s)
+        })
+    }
+
+    /// Orders 2 and 3 at Θ for one drop, per angle: Airy, blended into geometric optics on
+    /// the far lit side. The reference for [`Self::add_bows`].
+    #[cfg(test)]
     fn bow_orders(&self, drop: &super::model::Droplet, theta_rad: f64) -> Result<(f64, f64)> {
         let x = drop.x();
         let n = drop.m().re;
@@ -171,25 +274,10 @@ impl AiryModel {
             if n >= f64::from(p) {
                 continue;
             }
-            let h = wavefront_h(n, p)?;
-            let theta_r = super::geometric::rainbow_angle_rad(n, p)?;
-            let width = h.cbrt() * x.powf(-2.0 / 3.0);
-            let delta = if p == 2 {
-                theta_rad - theta_r
-            } else {
-                theta_r - theta_rad
-            };
-            let s = ((delta / width - self.blend_start) / (self.blend_end - self.blend_start))
-                .clamp(0.0, 1.0);
-            let weight = s * s * (3.0 - 2.0 * s);
+            let weight = self.blend(x, n, p)?(theta_rad);
             let (mut ap, mut aq) = (0.0, 0.0);
             if weight < 1.0 {
-                let cos_t =
-                    (f64::from(p) * ((n * n - 1.0) / (f64::from(p).powi(2) - 1.0)).sqrt()) / n;
-                let alpha =
-                    4.0 * std::f64::consts::PI * drop.m().im / (drop.wavelength_nm() * 1e-3);
-                let transmission = (-alpha * f64::from(p) * 2.0 * drop.radius_um() * cos_t).exp();
-                (ap, aq) = bow_intensity(x, n, p, theta_rad, transmission)?;
+                (ap, aq) = bow_intensity(x, n, p, theta_rad, rainbow_transmission(drop, p))?;
             }
             let (mut gp, mut gq) = (0.0, 0.0);
             if weight > 0.0 {
@@ -200,6 +288,79 @@ impl AiryModel {
         }
         Ok((perp, par))
     }
+
+    /// Adds Σᵣ wᵣaᵣ² × orders 2 and 3 of each drop (Airy blended into geometric optics) at
+    /// every angle: the Airy part per radius where its blend weight is below 1, the
+    /// geometric part from one sweep of the branches for every radius
+    /// ([`Geometric::order_size_sum`](super::geometric::Geometric) with the blend weights).
+    fn add_bows(
+        &self,
+        drops: &super::geometric::Drops,
+        theta_rad: &[f64],
+        perp: &mut [f64],
+        par: &mut [f64],
+    ) -> Result<()> {
+        let n = drops.drops[0].m().re;
+        for p in [2u32, 3] {
+            if n >= f64::from(p) {
+                continue;
+            }
+            let weights: Vec<Vec<f64>> = drops
+                .drops
+                .iter()
+                .map(|d| {
+                    let blend = self.blend(d.x(), n, p)?;
+                    Ok(theta_rad.iter().map(|&t| blend(t)).collect())
+                })
+                .collect::<Result<_>>()?;
+            for (r, drop) in drops.drops.iter().enumerate() {
+                let bow = Bow::new(drop.x(), n, p, rainbow_transmission(drop, p))?;
+                for (j, &t) in theta_rad.iter().enumerate() {
+                    let w = weights[r][j];
+                    if w < 1.0 {
+                        let (a, b) = bow.at(t)?;
+                        perp[j] += drops.wa2[r] * (1.0 - w) * a;
+                        par[j] += drops.wa2[r] * (1.0 - w) * b;
+                    }
+                }
+            }
+            let blend = |r: usize, j: usize| weights[r][j];
+            let (a, b) =
+                self.geometric
+                    .order_size_sum_weighted(drops, p, theta_rad, Some(&blend))?;
+            for j in 0..theta_rad.len() {
+                perp[j] += a[j];
+                par[j] += b[j];
+            }
+        }
+        Ok(())
+    }
+
+    /// The size sum of every order and diffraction over `drops` at `theta_rad`.
+    fn intensity_sum(
+        &self,
+        drops: &super::geometric::Drops,
+        theta_rad: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        let others: Vec<u32> = (0..=self.geometric.max_order())
+            .filter(|p| *p != 2 && *p != 3)
+            .collect();
+        let sum = self
+            .geometric
+            .geometric_size_sum(drops, Some(theta_rad), &others, false)?;
+        let (mut perp, mut par) = (sum.perp, sum.par);
+        self.add_bows(drops, theta_rad, &mut perp, &mut par)?;
+        Ok((perp, par))
+    }
+}
+
+/// The absorption along the rainbow ray's p chords, exp(−α p 2a cos θₜ,R).
+fn rainbow_transmission(drop: &super::model::Droplet, p: u32) -> f64 {
+    let n = drop.m().re;
+    let pf = f64::from(p);
+    let cos_t = (pf * ((n * n - 1.0) / (pf * pf - 1.0)).sqrt()) / n;
+    let alpha = 4.0 * std::f64::consts::PI * drop.m().im / (drop.wavelength_nm() * 1e-3);
+    (-alpha * pf * 2.0 * drop.radius_um() * cos_t).exp()
 }
 
 impl super::model::ScatteringModel for AiryModel {
@@ -213,23 +374,26 @@ impl super::model::ScatteringModel for AiryModel {
         theta_rad: &[f64],
     ) -> Result<super::model::Intensities> {
         super::model::check_angles(theta_rad)?;
-        let x = drop.x();
-        let mut out = super::model::Intensities {
-            perp: Vec::with_capacity(theta_rad.len()),
-            par: Vec::with_capacity(theta_rad.len()),
-        };
-        for &t in theta_rad {
-            let (mut perp, mut par) = self.bow_orders(drop, t)?;
-            for p in (0..=self.geometric.max_order()).filter(|p| *p != 2 && *p != 3) {
-                let (a, b) = self.geometric.order_intensity(drop, p, t)?;
-                perp += a;
-                par += b;
-            }
-            let d = super::geometric::diffraction_intensity(x, t);
-            out.perp.push(perp + d);
-            out.par.push(par + d);
+        let drops = super::geometric::Drops::one(*drop);
+        let (perp, par) = self.intensity_sum(&drops, theta_rad)?;
+        Ok(super::model::Intensities { perp, par })
+    }
+
+    fn size_sum(
+        &self,
+        radii_um: &[f64],
+        weights: &[f64],
+        wavelength_nm: f64,
+        m: num_complex::Complex64,
+        theta_rad: Option<&[f64]>,
+    ) -> Result<crate::scatter::size_sum::SizeSum> {
+        let drops = super::geometric::Drops::new(radii_um, weights, wavelength_nm, m)?;
+        let mut sum = self.geometric.geometric_size_sum(&drops, None, &[], true)?;
+        if let Some(theta_rad) = theta_rad {
+            super::model::check_angles(theta_rad)?;
+            (sum.perp, sum.par) = self.intensity_sum(&drops, theta_rad)?;
         }
-        Ok(out)
+        Ok(sum)
     }
 
     fn efficiencies(

@@ -100,6 +100,7 @@ mod interference;
 mod moments;
 mod rays;
 mod sizes;
+pub(crate) use sizes::Drops;
 
 pub use interference::GeometricInterference;
 pub use rays::{
@@ -693,7 +694,7 @@ impl ScatteringModel for Geometric {
         let drops = sizes::Drops::new(radii_um, weights, wavelength_nm, m)?;
         check_drop(&drops.drops[0])?;
         let orders: Vec<u32> = (0..=self.max_order).collect();
-        self.geometric_size_sum(&drops, theta_rad, &orders)
+        self.geometric_size_sum(&drops, theta_rad, &orders, true)
     }
 }
 

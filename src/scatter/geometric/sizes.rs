@@ -50,7 +50,18 @@ impl Drops {
             .collect();
         Ok(Self { drops, wa2 })
     }
+
+    /// One drop with weight 1: its own intensities.
+    pub(crate) fn one(drop: Droplet) -> Self {
+        Self {
+            drops: vec![drop],
+            wa2: vec![1.0],
+        }
+    }
 }
+
+/// A weight per (radius, angle) index that multiplies that radius's contribution there.
+pub(crate) type Blend<'a> = &'a (dyn Fn(usize, usize) -> f64 + Sync);
 
 impl Geometric {
     /// Σᵣ wᵣ aᵣ² I_p,r(Θⱼ) of order p over the drops: [`Geometric::order_intensities`] at
@@ -60,6 +71,19 @@ impl Geometric {
         drops: &Drops,
         p: u32,
         theta_rad: &[f64],
+    ) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.order_size_sum_weighted(drops, p, theta_rad, None)
+    }
+
+    /// [`Self::order_size_sum`] with each radius's contribution at each angle multiplied by
+    /// `blend(r, j)` (Airy's blend into geometric optics), the absorption then summed
+    /// exactly per radius.
+    pub(crate) fn order_size_sum_weighted(
+        &self,
+        drops: &Drops,
+        p: u32,
+        theta_rad: &[f64],
+        blend: Option<Blend>,
     ) -> Result<(Vec<f64>, Vec<f64>)> {
         let nr = drops.drops.len();
         let optics: Vec<Optics> = drops
@@ -116,7 +140,20 @@ impl Geometric {
         rays.sweep(theta_rad, &points, |j, r| {
             let (a, b) = rays.branch_flux(r);
             let k = inside[j];
-            let factor = if !absorbing {
+            let factor = if let Some(blend) = blend {
+                let ct = r.nct / n;
+                by_width[k..]
+                    .iter()
+                    .map(|&q| {
+                        let t = if absorbing {
+                            (-kappa[q] * ct).exp()
+                        } else {
+                            1.0
+                        };
+                        drops.wa2[q] * blend(q, j) * t
+                    })
+                    .sum()
+            } else if !absorbing {
                 moments[k * terms]
             } else if taylor {
                 let ct = r.nct / n;
@@ -150,19 +187,23 @@ impl Geometric {
                 .into_iter()
                 .enumerate()
             {
-                perp[windowed[i]] += drops.wa2[r] * a;
-                par[windowed[i]] += drops.wa2[r] * b;
+                let j = windowed[i];
+                let wt = drops.wa2[r] * blend.map_or(1.0, |f| f(r, j));
+                perp[j] += wt * a;
+                par[j] += wt * b;
             }
         }
         Ok((perp, par))
     }
 
-    /// The size sum of orders 0..=P, diffraction and the efficiencies.
+    /// The size sum of the given orders and diffraction (at `theta_rad`, if given), and of
+    /// the efficiencies if `efficiencies` (else those sums are left at zero).
     pub(crate) fn geometric_size_sum(
         &self,
         drops: &Drops,
         theta_rad: Option<&[f64]>,
         orders: &[u32],
+        efficiencies: bool,
     ) -> Result<SizeSum> {
         let n_angles = theta_rad.map_or(0, <[f64]>::len);
         let mut sum = SizeSum::new(n_angles);
@@ -196,8 +237,10 @@ impl Geometric {
                 }
             }
         }
-        for (drop, &wa2) in drops.drops.iter().zip(&drops.wa2) {
-            sum.add_efficiencies(wa2, &super::efficiencies_common(self, drop)?);
+        if efficiencies {
+            for (drop, &wa2) in drops.drops.iter().zip(&drops.wa2) {
+                sum.add_efficiencies(wa2, &super::efficiencies_common(self, drop)?);
+            }
         }
         Ok(sum)
     }
