@@ -49,6 +49,23 @@ impl std::fmt::Display for CliError {
     }
 }
 
+/// Lets every flag whose value is text (numbers, lists, ranges, names) take a value with a
+/// leading hyphen, so that `--samples -5` reaches the flag's own check, which names the flag
+/// and the valid range, instead of clap reading `-5` as a flag. Typed values (paths, value
+/// enums) and switches keep clap's rules. The one place this is set, for every subcommand.
+pub fn hyphen_values(cli: clap::Command) -> clap::Command {
+    let text = std::any::TypeId::of::<String>();
+    cli.mut_subcommands(|sub| {
+        sub.mut_args(|a| {
+            if a.get_action().takes_values() && a.get_value_parser().type_id() == text {
+                a.allow_hyphen_values(true)
+            } else {
+                a
+            }
+        })
+    })
+}
+
 /// Parses one number (rejects NaN and infinities).
 pub fn number(flag: &str, s: &str) -> Result<f64, CliError> {
     let v: f64 = s
@@ -83,6 +100,15 @@ pub fn whole(flag: &str, s: &str, range: Range) -> Result<u64, CliError> {
         return Err(CliError::flag(flag, format!("{v} is not a whole number")));
     }
     Ok(v as u64)
+}
+
+/// An optional flag's number in `range`: `None` when the flag is absent.
+pub fn optional_number_in(
+    flag: &str,
+    s: Option<&String>,
+    range: Range,
+) -> Result<Option<f64>, CliError> {
+    s.map(|s| number_in(flag, s, range)).transpose()
 }
 
 /// A list of whole numbers in `range`, read as [`list`] reads it.
@@ -419,12 +445,7 @@ pub fn estimator(s: &str) -> Result<Estimator, CliError> {
 #[derive(clap::Args, Debug)]
 pub struct PaperArgs {
     /// Paper: scattering events beyond which a path is dropped, ≥ 1.
-    #[arg(
-        long,
-        default_value = "64",
-        allow_hyphen_values = true,
-        value_name = "K"
-    )]
+    #[arg(long, default_value = "64", value_name = "K")]
     pub max_path: String,
     /// Paper: read the s of its (1/(4π))^s weight as the number of scattering `events` or
     /// as the path `length` (in the scene's length unit: optical depths in a slab, metres in
@@ -434,12 +455,7 @@ pub struct PaperArgs {
     #[arg(long, default_value = "events", value_name = "W")]
     pub paper_weighting: String,
     /// Paper: probability 0 ≤ B < 1 of bouncing toward the light, uncorrected.
-    #[arg(
-        long,
-        default_value = "0",
-        allow_hyphen_values = true,
-        value_name = "B"
-    )]
+    #[arg(long, default_value = "0", value_name = "B")]
     pub light_bias: String,
 }
 
@@ -472,31 +488,16 @@ pub struct ModelArgs {
     #[arg(long, default_value = "mie", value_name = "MODEL")]
     pub model: String,
     /// Highest geometric order P summed by geometric, geometric-interference and airy.
-    #[arg(
-        long,
-        default_value = "10",
-        allow_hyphen_values = true,
-        value_name = "P"
-    )]
+    #[arg(long, default_value = "10", value_name = "P")]
     pub orders: String,
     /// Rays for ray-mc (per polarisation).
-    #[arg(
-        long,
-        default_value = "1000000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "1000000", value_name = "N")]
     pub rays: String,
     /// Equal buckets in cos θ for ray-mc (default 1800 for phase, 3600 for table).
-    #[arg(long, allow_hyphen_values = true, value_name = "B")]
+    #[arg(long, value_name = "B")]
     pub buckets: Option<String>,
     /// Seed of ray-mc's random streams (results are identical for any thread count).
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
+    #[arg(long, default_value = "1", value_name = "S")]
     pub seed: String,
 }
 
@@ -585,7 +586,7 @@ pub struct IndexArgs {
     #[arg(long, value_enum, default_value = "iapws", value_name = "MODEL")]
     pub water_model: WaterModelArg,
     /// One index n+ki at every wavelength instead of water's.
-    #[arg(long, allow_hyphen_values = true, value_name = "N+Ki")]
+    #[arg(long, value_name = "N+Ki")]
     pub index: Option<String>,
 }
 
@@ -605,6 +606,26 @@ impl IndexArgs {
     }
 }
 
+/// `--sun-guiding` given with `--integrator single`, which draws no directions to guide.
+pub fn no_guiding_in_single() -> CliError {
+    CliError::flag(
+        "--sun-guiding",
+        "guides the path integrator's directions; single scattering has none to guide",
+    )
+}
+
+/// A table's grid in brief: the points of each column, and the largest ∫ |p − p̂| dΩ its
+/// refinement reached (0 for columns that record none).
+pub fn grid_summary(t: &droplet::table::DropletTable) -> (Vec<usize>, f64) {
+    let points = t.columns.iter().map(|c| c.theta_rad.len()).collect();
+    let worst = t
+        .columns
+        .iter()
+        .filter_map(|c| c.refinement.map(|r| r.integrated_error))
+        .fold(0.0, f64::max);
+    (points, worst)
+}
+
 /// Reads a table file (`.json` or `.csv`, as `droplet table` writes them) for `flag`: the one
 /// reader of `render --table`, `slab --phase table:`, `chi2 --table` and `variance --table`.
 pub fn read_table(
@@ -622,12 +643,7 @@ const SEEDS: Range = Range::closed(0.0, 9.007_199_254_740_992e15);
 pub struct SeedArg {
     /// Seed of the random streams (for chi2, wavelength i uses seed + i); the results are
     /// the same for any number of threads.
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "S"
-    )]
+    #[arg(long, default_value = "1", value_name = "S")]
     seed: String,
 }
 
@@ -647,12 +663,7 @@ pub fn temperature_c(s: &str) -> Result<f64, CliError> {
 #[derive(clap::Args, Debug)]
 pub struct SampleArgs {
     /// Samples per wavelength (chi2) or per row (variance).
-    #[arg(
-        long,
-        default_value = "1000000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "1000000", value_name = "N")]
     pub samples: String,
     #[command(flatten)]
     pub seed: SeedArg,
@@ -684,7 +695,7 @@ pub fn json_line<T: serde::Serialize>(value: &T) -> Result<String, CliError> {
 #[derive(clap::Args, Debug)]
 pub struct WaterSpectrumArgs {
     /// Vacuum wavelengths in nm: a list `400,550,700` or a range `380:780:10` (ends included).
-    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
+    #[arg(long, value_name = "LIST")]
     wavelengths_nm: String,
     #[command(flatten)]
     temperature: TemperatureArg,
@@ -714,12 +725,7 @@ pub struct ToleranceArg {
     /// Table tolerance: ∫ |p − p̂| dΩ allowed per wavelength between the model and the
     /// table's interpolant, in (0, 1); relative, since ∫ p dΩ = 1. 1e-2 loses the secondary
     /// bow.
-    #[arg(
-        long,
-        default_value = "1e-3",
-        allow_hyphen_values = true,
-        value_name = "TOL"
-    )]
+    #[arg(long, default_value = "1e-3", value_name = "TOL")]
     tolerance: String,
 }
 
@@ -734,12 +740,7 @@ impl ToleranceArg {
 #[derive(clap::Args, Debug)]
 pub struct TemperatureArg {
     /// Water temperature in °C (IAPWS 0–100; Daimon 19, 20, 21.5 or 24).
-    #[arg(
-        long,
-        default_value = "20",
-        allow_hyphen_values = true,
-        value_name = "T"
-    )]
+    #[arg(long, default_value = "20", value_name = "T")]
     temperature_c: String,
 }
 

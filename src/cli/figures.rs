@@ -54,14 +54,13 @@ fn ensure_dir(dir: &Path) -> Result<(), CliError> {
 
 /// Writes a chart of `series` against the scattering angle θ in degrees, log y, `w × h` pixels.
 fn angle_chart(
-    path: &Path,
-    title: &str,
-    y_label: &str,
-    x_range: (f64, f64),
-    y_range: (f64, f64),
+    (dir, name): (&Path, &str),
+    (title, y_label): (&str, &str),
+    (x_range, y_range): ((f64, f64), (f64, f64)),
     series: Vec<Series>,
     (w, h): (u32, u32),
-) -> Result<(), CliError> {
+) -> Result<PathBuf, CliError> {
+    let path = dir.join(name);
     LineChart {
         title: title.into(),
         x_label: "scattering angle θ (deg)".into(),
@@ -71,8 +70,9 @@ fn angle_chart(
         log_y: true,
         series,
     }
-    .write_png(path, w, h)
-    .map_err(lib)
+    .write_png(&path, w, h)
+    .map_err(lib)?;
+    Ok(path)
 }
 
 /// Mie phase function of a 500 µm drop at three wavelengths: 0–180° (log) and the bows.
@@ -117,18 +117,10 @@ fn mie_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             &zoom_deg,
         ),
     ] {
-        let path = dir.join(name);
+        let labels = (title, "p(θ) (1/sr)");
         let s = series(curves, deg);
-        angle_chart(
-            &path,
-            title,
-            "p(θ) (1/sr)",
-            x_range,
-            y_range,
-            s,
-            (1000, 620),
-        )?;
-        written.push(path);
+        let ranges = (x_range, y_range);
+        written.push(angle_chart((dir, name), labels, ranges, s, (1000, 620))?);
     }
     Ok(written)
 }
@@ -192,17 +184,9 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             dashed: true,
             width: 1,
         });
-        let (path, y_label) = (dir.join(name), "(|S1|² + |S2|²)/(2x²) = dσ/dΩ / a² (1/sr)");
-        angle_chart(
-            &path,
-            title,
-            y_label,
-            (lo, hi),
-            y_range,
-            series,
-            (1100, 680),
-        )?;
-        written.push(path);
+        let labels = (title, "(|S1|² + |S2|²)/(2x²) = dσ/dΩ / a² (1/sr)");
+        let (ranges, size) = (((lo, hi), y_range), (1100, 680));
+        written.push(angle_chart((dir, name), labels, ranges, series, size)?);
     }
     // Figure 3 analogue: intensity against cos θ, histogram and analytic bucket means.
     let (centres, analytic_by_cos) = figure3_bucket_means(&drop, &hist).map_err(lib)?;
@@ -292,17 +276,9 @@ fn table_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
                 }
             })
             .collect();
-        let (path, y_label) = (dir.join(name), "p(θ) (1/sr)");
-        angle_chart(
-            &path,
-            title,
-            y_label,
-            (lo, hi),
-            y_range,
-            series,
-            (1100, 680),
-        )?;
-        written.push(path);
+        let labels = (title, "p(θ) (1/sr)");
+        let (ranges, size) = (((lo, hi), y_range), (1100, 680));
+        written.push(angle_chart((dir, name), labels, ranges, series, size)?);
     }
     let lee = LeeSpec {
         radius_um: (10.0, 1000.0),

@@ -8,62 +8,32 @@ use droplet::error::Range;
 use droplet::plot::lee::{LeeSpec, lee_image, write_lee_png};
 use droplet::water::{IndexModel, Water};
 
-use super::args::{CliError, list, number_in, output_dir_exists, whole};
+use super::args::{CliError, list, number_in, optional_number_in, output_dir_exists, whole};
 
 /// The flags of `droplet lee` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct LeeArgs {
     /// Radius range in µm, MIN:MAX (log axis).
-    #[arg(
-        long,
-        default_value = "10:1000",
-        allow_hyphen_values = true,
-        value_name = "MIN:MAX"
-    )]
+    #[arg(long, default_value = "10:1000", value_name = "MIN:MAX")]
     radius_um: String,
     /// Scattering-angle range in degrees, MIN:MAX.
-    #[arg(
-        long,
-        default_value = "137:145",
-        allow_hyphen_values = true,
-        value_name = "MIN:MAX"
-    )]
+    #[arg(long, default_value = "137:145", value_name = "MIN:MAX")]
     angles_deg: String,
     /// Also draw, beside the monodisperse diagram, one for a normal size distribution of
     /// this relative spread (0.1 = 10 %) around each radius.
-    #[arg(long, allow_hyphen_values = true, value_name = "SPREAD")]
+    #[arg(long, value_name = "SPREAD")]
     spread: Option<String>,
     /// Radii (columns).
-    #[arg(
-        long,
-        default_value = "160",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "160", value_name = "N")]
     columns: String,
     /// Angles (rows).
-    #[arg(
-        long,
-        default_value = "320",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "320", value_name = "N")]
     rows: String,
     /// Wavelengths, nm (evenly spaced).
-    #[arg(
-        long,
-        default_value = "380:780:10",
-        allow_hyphen_values = true,
-        value_name = "LIST"
-    )]
+    #[arg(long, default_value = "380:780:10", value_name = "LIST")]
     wavelengths_nm: String,
     /// Radii averaged per column for --spread.
-    #[arg(
-        long,
-        default_value = "24",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "24", value_name = "N")]
     radii_per_column: String,
     /// Output PNG.
     #[arg(long, default_value = "figures/lee.png", value_name = "FILE")]
@@ -84,11 +54,7 @@ fn pair(flag: &str, s: &str, range: Range) -> Result<(f64, f64), CliError> {
 pub fn run(a: &LeeArgs) -> Result<String, CliError> {
     let radius_um = pair("--radius-um", &a.radius_um, Range::open_closed(0.0, 1e5))?;
     let angles_deg = pair("--angles-deg", &a.angles_deg, Range::closed(0.0, 180.0))?;
-    let spread = a
-        .spread
-        .as_deref()
-        .map(|s| number_in("--spread", s, Range::open_closed(0.0, 1.0)))
-        .transpose()?;
+    let spread = optional_number_in("--spread", a.spread.as_ref(), Range::open_closed(0.0, 1.0))?;
     let spec = LeeSpec {
         radius_um,
         columns: (whole("--columns", &a.columns, Range::closed(2.0, 4000.0))? as usize),

@@ -16,25 +16,19 @@ use super::args::{
 #[derive(Args, Debug)]
 pub struct MieArgs {
     /// Size parameter x = 2πa/λ, in [1e-6, 1e5].
-    #[arg(long, allow_hyphen_values = true, value_name = "X", conflicts_with_all = ["radius_um", "wavelength_nm"])]
+    #[arg(long, value_name = "X", conflicts_with_all = ["radius_um", "wavelength_nm"])]
     size_parameter: Option<String>,
     /// Relative refractive index n+ki (`1.333+1e-8i`) or n,k; k >= 0 absorbs.
-    #[arg(long, allow_hyphen_values = true, value_name = "N+Ki")]
+    #[arg(long, value_name = "N+Ki")]
     index: Option<String>,
     /// Drop radius in µm.
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        value_name = "R",
-        requires = "wavelength_nm"
-    )]
+    #[arg(long, value_name = "R", requires = "wavelength_nm")]
     radius_um: Option<String>,
     /// Vacuum wavelength in nm (200–1100 for water's index); one value, spelled as the other
     /// commands' lists (the old --wavelength-nm still works).
     #[arg(
         long = "wavelengths-nm",
         visible_alias = "wavelength-nm",
-        allow_hyphen_values = true,
         value_name = "L",
         requires = "radius_um"
     )]
@@ -43,7 +37,7 @@ pub struct MieArgs {
     temperature: TemperatureArg,
     /// Scattering angles in degrees, 0 = forward: a list `0,30,90` or a range `0:180:0.1`
     /// (ends included).
-    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
+    #[arg(long, value_name = "LIST")]
     angles_deg: String,
     #[command(flatten)]
     json: JsonArg,

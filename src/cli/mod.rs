@@ -16,7 +16,7 @@ mod validate;
 mod variance;
 mod water;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 const ABOUT: &str = "Spectral light scattering by water droplets.
 
@@ -215,7 +215,10 @@ enum Command {
 
 /// Runs the CLI; returns the process exit code (0 ok, 2 bad input).
 pub fn run() -> i32 {
-    let cli = match Cli::try_parse() {
+    let cli = match args::hyphen_values(Cli::command())
+        .try_get_matches()
+        .and_then(|m| Cli::from_arg_matches(&m))
+    {
         Ok(c) => c,
         Err(e) => {
             let code = e.exit_code();

@@ -15,12 +15,7 @@ use super::args::{CliError, json_line, number_in, whole, whole_list};
 #[derive(Args, Debug)]
 pub struct RadiiArgs {
     /// Drop radius in µm (the mean for normal, the median for lognormal).
-    #[arg(
-        long,
-        default_value = "500",
-        allow_hyphen_values = true,
-        value_name = "R"
-    )]
+    #[arg(long, default_value = "500", value_name = "R")]
     radius_um: String,
     /// Size distribution: normal:SPREAD, lognormal:SPREAD, gamma:MU,LAMBDA or
     /// marshall-palmer:RATE (as for `droplet table`).
@@ -31,25 +26,14 @@ pub struct RadiiArgs {
         long = "wavelengths-nm",
         visible_alias = "wavelength-nm",
         default_value = "550",
-        allow_hyphen_values = true,
         value_name = "NM"
     )]
     wavelength_nm: String,
     /// Radius counts to compare, each with the Gauss and the equal-area rule.
-    #[arg(
-        long,
-        default_value = "8,16,32,64",
-        allow_hyphen_values = true,
-        value_name = "LIST"
-    )]
+    #[arg(long, default_value = "8,16,32,64", value_name = "LIST")]
     counts: String,
     /// Equal-area radii of the reference (more than every count).
-    #[arg(
-        long,
-        default_value = "1024",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "1024", value_name = "N")]
     reference: String,
     /// Compare the point-source phase functions instead of the sun's-disc averages.
     #[arg(long)]

@@ -13,12 +13,7 @@ pub struct RainbowArgs {
     #[command(flatten)]
     water: WaterSpectrumArgs,
     /// Orders p (number of chords inside the drop): 2 primary, 3 secondary, up to 1000.
-    #[arg(
-        long,
-        default_value = "2,3",
-        allow_hyphen_values = true,
-        value_name = "LIST"
-    )]
+    #[arg(long, default_value = "2,3", value_name = "LIST")]
     orders: String,
     #[command(flatten)]
     json: JsonArg,

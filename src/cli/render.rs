@@ -16,8 +16,8 @@ use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    CliError, PaperArgs, SeedArg, ToleranceArg, list, number_in, output_dir_exists, read_table,
-    whole,
+    CliError, PaperArgs, SeedArg, ToleranceArg, list, number_in, optional_number_in,
+    output_dir_exists, read_table, whole,
 };
 
 /// The flags of `droplet render` (documented on the subcommand).
@@ -41,31 +41,16 @@ pub struct RenderArgs {
     #[arg(long, default_value = "unbiased", value_name = "E")]
     estimator: String,
     /// Samples per pixel, each one camera ray carrying four wavelengths.
-    #[arg(
-        long,
-        default_value = "16",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "16", value_name = "N")]
     spp: String,
     /// Image width, pixels.
-    #[arg(
-        long,
-        default_value = "320",
-        allow_hyphen_values = true,
-        value_name = "W"
-    )]
+    #[arg(long, default_value = "320", value_name = "W")]
     width: String,
     /// Image height, pixels.
-    #[arg(
-        long,
-        default_value = "180",
-        allow_hyphen_values = true,
-        value_name = "H"
-    )]
+    #[arg(long, default_value = "180", value_name = "H")]
     height: String,
     /// Threads (default: every core). The image is the same for any number.
-    #[arg(long, allow_hyphen_values = true, value_name = "T")]
+    #[arg(long, value_name = "T")]
     threads: Option<String>,
     #[command(flatten)]
     seed: SeedArg,
@@ -77,7 +62,7 @@ pub struct RenderArgs {
     pfm: Option<PathBuf>,
     /// Exposure of the PNG (XYZ × E before display); default: the 99.5th percentile of the
     /// pixels' largest linear sRGB channel maps to 1, so coloured pixels are not bleached.
-    #[arg(long, allow_hyphen_values = true, value_name = "E")]
+    #[arg(long, value_name = "E")]
     exposure: Option<String>,
     /// Render with this table's optics (any file `droplet table` writes, .json or .csv)
     /// instead of building the scene's drops' table; the scene keeps its geometry and number
@@ -92,18 +77,18 @@ pub struct RenderArgs {
     /// Truncate the drops' forward diffraction peak inside this angle, degrees, 0 < D ≤ 10,
     /// into unscattered light; 0 keeps the exact Mie optics (default: the scene's, 2° for
     /// rain, 5° for fog and cloud).
-    #[arg(long, allow_hyphen_values = true, value_name = "D")]
+    #[arg(long, value_name = "D")]
     forward_peak_deg: Option<String>,
     /// Single scattering by ray marching with this step, metres, jittered (unbiased in
     /// homogeneous media) or, with --estimator paper, not (default: the scene's choice,
     /// marching in rain and fog, free flights in the cloud).
-    #[arg(long, allow_hyphen_values = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     march_step: Option<String>,
     /// Sun-guided sampling for the path integrator: the probability 0 ≤ F < 1 of drawing a
     /// path's next direction from the drops' forward peak re-centred on the sun (unbiased for
     /// any F; not with the paper's estimator, whose planar light replaces the sun). Default 0
     /// (not measured on renders).
-    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    #[arg(long, value_name = "F")]
     sun_guiding: Option<String>,
     #[command(flatten)]
     paper: PaperArgs,
@@ -197,18 +182,15 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
             }
             Some(t) => t.sun_guiding = eps,
             None => {
-                return Err(CliError::flag(
-                    "--sun-guiding",
-                    "guides the path integrator's directions; single scattering has none to guide",
-                ));
+                return Err(super::args::no_guiding_in_single());
             }
         }
     }
-    let march_step = a
-        .march_step
-        .as_deref()
-        .map(|s| number_in("--march-step", s, Range::open_closed(0.0, 1e6)))
-        .transpose()?;
+    let march_step = optional_number_in(
+        "--march-step",
+        a.march_step.as_ref(),
+        Range::open_closed(0.0, 1e6),
+    )?;
     if march_step.is_some() && path.is_some() {
         return Err(CliError::flag(
             "--march-step",
@@ -222,14 +204,14 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
     let seed = a.seed.get()?;
     let threads = a
         .threads
-        .as_deref()
+        .as_ref()
         .map(|s| whole("--threads", s, Range::closed(1.0, 1024.0)).map(|t| t as usize))
         .transpose()?;
-    let exposure = a
-        .exposure
-        .as_deref()
-        .map(|s| number_in("--exposure", s, Range::open_closed(0.0, 1e300)))
-        .transpose()?;
+    let exposure = optional_number_in(
+        "--exposure",
+        a.exposure.as_ref(),
+        Range::open_closed(0.0, 1e300),
+    )?;
     let spectrum = TableSettings {
         wavelengths_nm: list("--wavelengths-nm", &a.wavelengths_nm, VISIBLE_NM)?,
         tolerance: a.tolerance.get()?,

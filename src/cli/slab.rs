@@ -14,7 +14,7 @@ use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, Integrator, MU, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, SeedArg, number_in, read_table, whole};
+use super::args::{CliError, PaperArgs, SeedArg, number_in, optional_number_in, read_table, whole};
 
 /// The sun guiding of a table phase under the sun when `--sun-guiding` is not given. On the
 /// 500 µm rain slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths each side) ε = 0.05 / 0.1
@@ -28,39 +28,24 @@ const DEFAULT_SUN_GUIDING: f64 = 0.05;
 #[derive(Args, Debug)]
 pub struct SlabArgs {
     /// Single-scattering albedo ω, 0..1.
-    #[arg(long, allow_hyphen_values = true, value_name = "A")]
+    #[arg(long, value_name = "A")]
     albedo: String,
     /// Optical thickness τ ≥ 0, or `inf` for a semi-infinite medium.
-    #[arg(long, allow_hyphen_values = true, value_name = "T")]
+    #[arg(long, value_name = "T")]
     optical_depth: String,
     /// isotropic, hg:G (Henyey–Greenstein, −1 < G < 1) or table:FILE@NM (the column of a
     /// droplet table at NM nm).
     #[arg(long, default_value = "isotropic", value_name = "PHASE")]
     phase: String,
     /// Cosine of the sun's zenith angle, 0 < μ₀ ≤ 1.
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "M"
-    )]
+    #[arg(long, default_value = "1", value_name = "M")]
     mu0: String,
     /// Cosine of the viewing zenith angle, 0 < μ ≤ 1 (same value up and down).
-    #[arg(
-        long,
-        default_value = "0.5",
-        allow_hyphen_values = true,
-        value_name = "V"
-    )]
+    #[arg(long, default_value = "0.5", value_name = "V")]
     view_mu: String,
     /// Relative azimuth of the outgoing light from the sun's azimuth of travel, degrees
     /// (180 with μ = μ₀ is backscatter).
-    #[arg(
-        long,
-        default_value = "0",
-        allow_hyphen_values = true,
-        value_name = "DEG"
-    )]
+    #[arg(long, default_value = "0", value_name = "DEG")]
     azimuth_deg: String,
     /// sun (collimated, E⊥ = 1 at μ₀) or planar (the paper's diffuse planar light above,
     /// radiance 1/π: unit irradiance on the top).
@@ -77,30 +62,25 @@ pub struct SlabArgs {
     paper: PaperArgs,
     /// Single scattering by the paper's ray marching with this step (optical depths);
     /// default: unbiased free-flight sampling.
-    #[arg(long, allow_hyphen_values = true, value_name = "STEP")]
+    #[arg(long, value_name = "STEP")]
     march_step: Option<String>,
     /// Truncate a table phase function's forward diffraction peak inside this angle,
     /// degrees (light deflected less counts as unscattered; the slab keeps its geometric
     /// thickness): tames the heavy tail the peak gives next-event estimation.
-    #[arg(long, allow_hyphen_values = true, value_name = "DEG")]
+    #[arg(long, value_name = "DEG")]
     truncate_deg: Option<String>,
     /// Sun-guided sampling: the probability 0 ≤ F < 1 of drawing a camera path's next
     /// direction from the phase function's forward peak re-centred on the sun (unbiased for
     /// any F; needs the sun and the path integrator). Default: 0.05 for a table phase under
     /// the sun, 0 otherwise.
-    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    #[arg(long, value_name = "F")]
     sun_guiding: Option<String>,
     /// Estimate only the radiance leaving `up` (the top) or `down` (the bottom), one camera
     /// path per sample and nothing else: for timing the estimator.
     #[arg(long, value_name = "SIDE")]
     only: Option<String>,
     /// Samples (each one photon in, one camera path up and one down).
-    #[arg(
-        long,
-        default_value = "100000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "100000", value_name = "N")]
     samples: String,
     #[command(flatten)]
     seed: SeedArg,
@@ -215,16 +195,13 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             None => 0.0,
         };
     } else if a.sun_guiding.is_some() {
-        return Err(CliError::flag(
-            "--sun-guiding",
-            "guides the path integrator's directions; single scattering has none to guide",
-        ));
+        return Err(super::args::no_guiding_in_single());
     }
-    let truncate = a
-        .truncate_deg
-        .as_deref()
-        .map(|s| number_in("--truncate-deg", s, Range::open_closed(0.0, 10.0)))
-        .transpose()?;
+    let truncate = optional_number_in(
+        "--truncate-deg",
+        a.truncate_deg.as_ref(),
+        Range::open_closed(0.0, 10.0),
+    )?;
     let spec = SlabSpec {
         albedo,
         optical_depth,

@@ -114,12 +114,7 @@ pub fn run() -> Result<String, CliError> {
         (0..=40).map(|i| 380.0 + 10.0 * i as f64).collect()
     };
     let table = default_table(wavelengths, &bar)?;
-    let points: Vec<usize> = table.columns.iter().map(|c| c.theta_rad.len()).collect();
-    let worst = table
-        .columns
-        .iter()
-        .filter_map(|c| c.refinement.map(|r| r.integrated_error))
-        .fold(0.0, f64::max);
+    let (points, worst) = super::args::grid_summary(&table);
     let table_path = dir.join("rain_table.json");
     droplet::table::io::write_json(&table, &table_path).map_err(lib)?;
     steps.push(Step {

@@ -50,7 +50,7 @@ pub struct TableArgs {
     #[command(flatten)]
     model: ModelArgs,
     /// Drop radius in µm (the mean for normal, the median for lognormal).
-    #[arg(long, allow_hyphen_values = true, value_name = "R")]
+    #[arg(long, value_name = "R")]
     radius_um: String,
     /// Size distribution: mono, normal:SPREAD, lognormal:SPREAD (SPREAD relative, 0.1 =
     /// 10 %, around --radius-um), gamma:MU,LAMBDA (N ∝ D^μ e^{−ΛD}, Λ in 1/mm) or
@@ -62,12 +62,7 @@ pub struct TableArgs {
     /// than Gauss–Legendre radii (`droplet radii` measures both); the efficiencies use the
     /// same number of Gauss–Legendre radii. The other models, smooth in r, use
     /// Gauss–Legendre radii throughout.
-    #[arg(
-        long,
-        default_value = "16",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "16", value_name = "N")]
     radii: String,
     /// Where the radii sit (default: equal-area for mie, gauss for the others).
     #[arg(long, value_enum, value_name = "RULE")]
@@ -91,24 +86,14 @@ pub struct TableArgs {
     #[arg(long)]
     polarised: bool,
     /// Vacuum wavelengths in nm: a list or a range start:stop:step.
-    #[arg(
-        long,
-        default_value = "380:780:10",
-        allow_hyphen_values = true,
-        value_name = "LIST"
-    )]
+    #[arg(long, default_value = "380:780:10", value_name = "LIST")]
     wavelengths_nm: String,
     #[command(flatten)]
     tolerance: ToleranceArg,
     #[command(flatten)]
     medium: IndexArgs,
     /// Values per wavelength for --format mitsuba.
-    #[arg(
-        long,
-        default_value = "16384",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "16384", value_name = "N")]
     mitsuba_values: String,
     /// Output file.
     #[arg(long, value_name = "FILE")]
@@ -223,12 +208,7 @@ pub fn run(a: &TableArgs) -> Result<String, CliError> {
             .map_err(out_flag)?,
         Format::Mitsuba => table::io::write_mitsuba(&t, &a.out, n_mitsuba).map_err(out_flag)?,
     };
-    let points: Vec<usize> = t.columns.iter().map(|c| c.theta_rad.len()).collect();
-    let worst = t
-        .columns
-        .iter()
-        .filter_map(|c| c.refinement.map(|r| r.integrated_error))
-        .fold(0.0, f64::max);
+    let (points, worst) = super::args::grid_summary(&t);
     let mut text = String::new();
     for c in &t.columns {
         text += &format!(

@@ -24,7 +24,7 @@
 use num_complex::Complex64;
 use serde_json::Value;
 
-use super::{Check, Context, Progress, Section, malformed, read_json};
+use super::{Check, Context, Progress, Section, complex_pair, malformed, read_json};
 use crate::error::Result;
 use crate::scatter::mie::{self, Mie};
 
@@ -194,13 +194,7 @@ impl Checker {
 }
 
 fn pair(v: &Value) -> Result<Complex64> {
-    match (
-        v.get(0).and_then(Value::as_f64),
-        v.get(1).and_then(Value::as_f64),
-    ) {
-        (Some(re), Some(im)) => Ok(Complex64::new(re, im)),
-        _ => Err(malformed(format!("{FILE}: {v} is not a [re, im] pair"))),
-    }
+    complex_pair(v, &format!("{FILE}: "))
 }
 
 fn num(v: &Value) -> Result<f64> {

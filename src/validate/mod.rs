@@ -655,6 +655,18 @@ pub(crate) fn malformed(what: impl Into<String>) -> Error {
     }
 }
 
+/// The complex number of a JSON pair `[re, im]`; `file` (with its `: `, or empty) opens the
+/// error.
+pub(crate) fn complex_pair(v: &Value, file: &str) -> Result<num_complex::Complex64> {
+    match (
+        v.get(0).and_then(Value::as_f64),
+        v.get(1).and_then(Value::as_f64),
+    ) {
+        (Some(re), Some(im)) => Ok(num_complex::Complex64::new(re, im)),
+        _ => Err(malformed(format!("{file}{v} is not a [re, im] pair"))),
+    }
+}
+
 /// The number at `key` of a JSON object.
 pub(crate) fn num(v: &Value, key: &str) -> Result<f64> {
     v.get(key)

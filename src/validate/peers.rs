@@ -43,7 +43,9 @@ use std::sync::Arc;
 use num_complex::Complex64;
 use serde_json::Value;
 
-use super::{Check, Context, Progress, Section, array, malformed, num, read_json, text};
+use super::{
+    Check, Context, Progress, Section, array, complex_pair, malformed, num, read_json, text,
+};
 use crate::error::Result;
 use crate::sampling::phase_sampler::PhaseSampler;
 use crate::scatter::mie::Mie;
@@ -135,13 +137,7 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 fn pair(v: &Value) -> Result<Complex64> {
-    match (
-        v.get(0).and_then(Value::as_f64),
-        v.get(1).and_then(Value::as_f64),
-    ) {
-        (Some(re), Some(im)) => Ok(Complex64::new(re, im)),
-        _ => Err(malformed(format!("{v} is not a [re, im] pair"))),
-    }
+    complex_pair(v, "")
 }
 
 fn mie_peers(doc: &Value, out: &mut Vec<Check>) -> Result<()> {

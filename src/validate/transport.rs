@@ -432,66 +432,47 @@ fn semi_infinite(ctx: &Context, r: &Reference, out: &mut Vec<Check>) -> Result<(
             n,
             300 + k as u64,
         );
+        // A check against the reference's printed value at `key`, if it gives one.
+        let printed = |key: &str, what: &str, result: &SlabResult| -> Result<Option<Check>> {
+            let Some(v) = case.get(key).and_then(Value::as_f64) else {
+                return Ok(None);
+            };
+            let half = r.half_unit(v)?;
+            let got = (result.reflectance, result.stderr.reflectance);
+            let tolerance = format!("{half:.0e} (printed rounding)");
+            let what = format!("semi-infinite {what}, ω = {w}");
+            Ok(Some(
+                mc(what, v, got, n, half, &tolerance).source(source.clone()),
+            ))
+        };
+        // A check against the closed form in Chandrasekhar's H.
+        let closed = |what: String, l: f64, result: &SlabResult| {
+            let tolerance = "2e-8 relative (H-function)";
+            mc(what, l, up(result), n, H_REL * l, tolerance).source(source.clone())
+        };
         let sun = s.run(&|_| {})?;
-        if let Some(rn) = case.get("R_normal_incidence").and_then(Value::as_f64) {
-            let half = r.half_unit(rn)?;
-            out.push(
-                mc(
-                    format!("semi-infinite R(μ₀ = 1), ω = {w}"),
-                    rn,
-                    (sun.reflectance, sun.stderr.reflectance),
-                    n,
-                    half,
-                    &format!("{half:.0e} (printed rounding)"),
-                )
-                .source(source.clone()),
-            );
-        }
+        out.extend(printed("R_normal_incidence", "R(μ₀ = 1)", &sun)?);
         let l = medium.radiance(1.0, view_mu)?;
-        out.push(
-            mc(
-                format!(
-                    "semi-infinite L(μ = {view_mu}; μ₀ = 1) = ω μ₀ H(μ)H(μ₀)/(4π(μ + μ₀)), ω = {w}"
-                ),
-                l,
-                up(&sun),
-                n,
-                H_REL * l,
-                "2e-8 relative (H-function)",
-            )
-            .source(source.clone()),
-        );
+        out.push(closed(
+            format!(
+                "semi-infinite L(μ = {view_mu}; μ₀ = 1) = ω μ₀ H(μ)H(μ₀)/(4π(μ + μ₀)), ω = {w}"
+            ),
+            l,
+            &sun,
+        ));
         s.illumination = Illumination::Diffuse;
         s.seed += 50;
         let diffuse = s.run(&|_| {})?;
-        if let Some(a) = case.get("spherical_albedo").and_then(Value::as_f64) {
-            let half = r.half_unit(a)?;
-            out.push(
-                mc(
-                    format!("semi-infinite spherical albedo (diffuse light), ω = {w}"),
-                    a,
-                    (diffuse.reflectance, diffuse.stderr.reflectance),
-                    n,
-                    half,
-                    &format!("{half:.0e} (printed rounding)"),
-                )
-                .source(source.clone()),
-            );
-        }
+        let albedo = "spherical albedo (diffuse light)";
+        out.extend(printed("spherical_albedo", albedo, &diffuse)?);
         let ld = medium.diffuse_radiance(view_mu)? / PI;
-        out.push(
-            mc(
-                format!(
-                    "semi-infinite L(μ = {view_mu}) under diffuse light 1/π = (1 − H(μ)√(1 − ω))/π, ω = {w}"
-                ),
-                ld,
-                up(&diffuse),
-                n,
-                H_REL * ld,
-                "2e-8 relative (H-function)",
-            )
-            .source(source.clone()),
-        );
+        out.push(closed(
+            format!(
+                "semi-infinite L(μ = {view_mu}) under diffuse light 1/π = (1 − H(μ)√(1 − ω))/π, ω = {w}"
+            ),
+            ld,
+            &diffuse,
+        ));
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ use std::f64::consts::PI;
 
 use glam::DVec3;
 
+use super::Ray;
 use crate::error::{Error, Range, Result};
 use crate::sampling::sphere::Frame;
 
@@ -155,19 +156,11 @@ pub struct PlanarLight {
 impl PlanarLight {
     /// The plane through `origin`, emitting radiance L ≥ 0 along `direction`'s side.
     pub fn new(origin: DVec3, direction: DVec3, radiance: f64) -> Result<Self> {
-        let len = direction.length();
-        if !(origin.is_finite() && len.is_finite() && len > 0.0) {
-            return Err(Error::InvalidInput {
-                name: "planar light",
-                reason: format!(
-                    "origin {origin} and direction {direction} must be finite, the direction non-zero"
-                ),
-            });
-        }
+        let Ray { origin, direction } = Ray::checked("planar light", origin, direction)?;
         Range::closed(0.0, f64::MAX).check("radiance", radiance)?;
         Ok(Self {
             origin,
-            direction: direction / len,
+            direction,
             radiance,
         })
     }

@@ -26,10 +26,16 @@ pub struct Ray {
 impl Ray {
     /// A ray; the direction is normalised (error if zero or not finite).
     pub fn new(origin: DVec3, direction: DVec3) -> Result<Self> {
+        Self::checked("ray", origin, direction)
+    }
+
+    /// A ray whose error names `name` (a ray, or what it stands for: a planar light's
+    /// point and normal).
+    pub(crate) fn checked(name: &'static str, origin: DVec3, direction: DVec3) -> Result<Self> {
         let len = direction.length();
         if !(origin.is_finite() && len.is_finite() && len > 0.0) {
             return Err(Error::InvalidInput {
-                name: "ray",
+                name,
                 reason: format!(
                     "origin {origin} and direction {direction} must be finite, the direction non-zero"
                 ),
