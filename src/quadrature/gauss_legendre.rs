@@ -87,9 +87,78 @@ pub fn composite_gauss_legendre(
     Ok((x, w))
 }
 
+/// The 4-point Gauss–Legendre rule mapped to [0, 1]: (node, weight), the nodes ascending,
+/// correctly rounded (Abramowitz & Stegun, Table 25.4). [`gauss_legendre`]'s Newton
+/// iteration gives the same rule to within an ulp; these constants keep the sun's disc
+/// averages, which use them per grid cell, independent of that iteration.
+pub const UNIT_4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_9, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// The 6-point Gauss–Legendre rule mapped to [0, 1], as [`UNIT_4`].
+pub const UNIT_6: [(f64, f64); 6] = [
+    (0.033_765_242_898_423_98, 0.085_662_246_189_585_17),
+    (0.169_395_306_766_867_74, 0.180_380_786_524_069_3),
+    (0.380_690_406_958_401_5, 0.233_956_967_286_345_52),
+    (0.619_309_593_041_598_5, 0.233_956_967_286_345_52),
+    (0.830_604_693_233_132_3, 0.180_380_786_524_069_3),
+    (0.966_234_757_101_576, 0.085_662_246_189_585_17),
+];
+
+/// Gauss–Legendre on [0, 1] graded toward 0: `points` nodes on each of the panels
+/// [2^{−k−1}, 2^{−k}], k = 0 … `panels` − 1, and on [0, 2^{−panels}], listed in that order
+/// (from [1/2, 1] toward 0, the nodes ascending within each panel). For integrands whose
+/// derivative is singular at 0, such as the H-function's kernel μ/(μ + μ'), which equal
+/// panels resolve slowly.
+pub fn dyadic_gauss_legendre(points: usize, panels: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+    let (x, w) = gauss_legendre(points)?;
+    let mut nodes = Vec::with_capacity((panels + 1) * points);
+    let mut weights = Vec::with_capacity(nodes.capacity());
+    let mut panel = |a: f64, b: f64| {
+        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
+        for (xi, wi) in x.iter().zip(&w) {
+            nodes.push(mid + half * xi);
+            weights.push(half * wi);
+        }
+    };
+    let mut hi: f64 = 1.0;
+    for _ in 0..panels {
+        panel(0.5 * hi, hi);
+        hi *= 0.5;
+    }
+    panel(0.0, hi);
+    Ok((nodes, weights))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The tabulated unit rules are [`gauss_legendre`]'s, mapped to [0, 1], to an ulp.
+    #[test]
+    fn unit_rules_are_the_computed_ones() {
+        for rule in [&UNIT_4[..], &UNIT_6[..]] {
+            let (x, w) = gauss_legendre(rule.len()).unwrap();
+            for ((u, v), (x, w)) in rule.iter().zip(x.iter().zip(&w)) {
+                assert!((u - 0.5 * (x + 1.0)).abs() <= 2e-16, "{u} {x}");
+                assert!((v - 0.5 * w).abs() <= 2e-16, "{v} {w}");
+            }
+        }
+    }
+
+    /// The dyadic grid covers [0, 1]: its weights sum to 1, and it integrates √μ (whose
+    /// derivative is singular at 0) to 2/3 far better than its node count would uniformly.
+    #[test]
+    fn dyadic_grid_integrates_a_root_singularity() {
+        let (x, w) = dyadic_gauss_legendre(8, 44).unwrap();
+        assert_eq!(x.len(), 360);
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        let s: f64 = x.iter().zip(&w).map(|(x, w)| w * x.sqrt()).sum();
+        assert!((s - 2.0 / 3.0).abs() < 1e-14, "{s}");
+    }
 
     #[test]
     fn integrates_polynomials_exactly() {

@@ -14,6 +14,7 @@
 //! both numbers.
 
 use crate::error::{Error, Range, Result};
+use crate::quadrature::trapezoid;
 use crate::spectrum::{POSITIVE, Spectrum, cie};
 
 /// The most intervals [`xyz_of`] evaluates (10⁸), so that a tiny step cannot hang a caller.
@@ -65,11 +66,7 @@ pub fn xyz_of<S: Spectrum + ?Sized>(
         } else {
             lo_nm + i as f64 * step_nm
         };
-        let w = if i == 0 || i == n {
-            0.5 * step_nm
-        } else {
-            step_nm
-        };
+        let w = trapezoid::uniform_weight(i, n, step_nm);
         let s = value_checked(spectrum, l)?;
         let c = cie::cmf(l)?;
         for k in 0..3 {
@@ -117,7 +114,7 @@ pub fn xyz_of_samples(wavelengths_nm: &[f64], values: &[f64]) -> Result<[f64; 3]
                 });
             }
             for k in 0..3 {
-                sum[k] += 0.5 * (l - l0) * (s0 * c0[k] + s * c[k]);
+                sum[k] += trapezoid::cell(l - l0, s0 * c0[k], s * c[k]);
             }
         }
         prev = Some((l, s, c));

@@ -15,6 +15,7 @@ use std::time::Instant;
 use super::build::{DistributionSource, IndexSource, fine_grid_for};
 use super::{ColumnSource, sun};
 use crate::error::{Error, Result};
+use crate::quadrature::trapezoid;
 use crate::scatter::distribution::{RadiusRule, SizeDistribution};
 use crate::scatter::model::MieModel;
 
@@ -127,8 +128,8 @@ impl RadiiStudy {
 fn regions(theta: &[f64], p: &[f64], q: &[f64]) -> [f64; 4] {
     let mut out = [0.0; 4];
     for k in 0..theta.len() - 1 {
-        let d = 0.5 * ((p[k] - q[k]).abs() + (p[k + 1] - q[k + 1]).abs());
         let band = 2.0 * PI * (theta[k].cos() - theta[k + 1].cos());
+        let d = trapezoid::cell(band, (p[k] - q[k]).abs(), (p[k + 1] - q[k + 1]).abs());
         let mid = (0.5 * (theta[k] + theta[k + 1])).to_degrees();
         let region = if mid < 2.0 {
             1
@@ -137,8 +138,8 @@ fn regions(theta: &[f64], p: &[f64], q: &[f64]) -> [f64; 4] {
         } else {
             3
         };
-        out[0] += d * band;
-        out[region] += d * band;
+        out[0] += d;
+        out[region] += d;
     }
     out
 }

@@ -26,6 +26,8 @@
 use std::f64::consts::PI;
 
 use crate::error::{Error, Range, Result};
+// Gauss–Legendre on [0, 1]: 6 points along an arc, 4 per grid cell.
+use crate::quadrature::gauss_legendre::{UNIT_4 as GL4, UNIT_6 as GL6};
 
 /// The sun's mean angular radius in radians (0.2665°).
 pub const SUN_RADIUS_RAD: f64 = 0.2665 * PI / 180.0;
@@ -83,24 +85,6 @@ impl SunProfile {
         }
     }
 }
-
-/// Gauss–Legendre nodes on [0, 1] and weights (6 points).
-const GL6: [(f64, f64); 6] = [
-    (0.033_765_242_898_423_98, 0.085_662_246_189_585_17),
-    (0.169_395_306_766_867_74, 0.180_380_786_524_069_3),
-    (0.380_690_406_958_401_5, 0.233_956_967_286_345_52),
-    (0.619_309_593_041_598_5, 0.233_956_967_286_345_52),
-    (0.830_604_693_233_132_3, 0.180_380_786_524_069_3),
-    (0.966_234_757_101_576, 0.085_662_246_189_585_17),
-];
-
-/// Gauss–Legendre nodes on [0, 1] and weights (4 points).
-const GL4: [(f64, f64); 4] = [
-    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
-    (0.330_009_478_207_571_9, 0.326_072_577_431_273_07),
-    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
-    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
-];
 
 /// Azimuthal extent of the colatitude circle with sine `st` and cosine `ct` inside the cap
 /// of radius ρ (cosine `cos_rho`) centred at the colatitude with sine `sc` and cosine `cc`.

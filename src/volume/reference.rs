@@ -56,7 +56,7 @@
 use std::f64::consts::PI;
 
 use crate::error::{Error, Range, Result};
-use crate::quadrature::gauss_legendre;
+use crate::quadrature::gauss_legendre::dyadic_gauss_legendre;
 use crate::quadrature::tanh_sinh::{TANH_SINH_LEVELS, tanh_sinh_half_pi};
 use crate::special::{EULER_GAMMA, ei_scaled_asymptotic, ei_series_part, exp_int_e1, exp_int_e2};
 
@@ -442,23 +442,7 @@ impl HFunction {
 
 /// The composite Gauss–Legendre grid on [0, 1] of [`HFunction`].
 fn h_grid() -> Result<(Vec<f64>, Vec<f64>)> {
-    let (x, w) = gauss_legendre(H_POINTS)?;
-    let mut nodes = Vec::with_capacity((H_PANELS + 1) * H_POINTS);
-    let mut weights = Vec::with_capacity(nodes.capacity());
-    let mut panel = |a: f64, b: f64| {
-        let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-        for (xi, wi) in x.iter().zip(&w) {
-            nodes.push(mid + half * xi);
-            weights.push(half * wi);
-        }
-    };
-    let mut hi: f64 = 1.0;
-    for _ in 0..H_PANELS {
-        panel(0.5 * hi, hi);
-        hi *= 0.5;
-    }
-    panel(0.0, hi);
-    Ok((nodes, weights))
+    dyadic_gauss_legendre(H_POINTS, H_PANELS)
 }
 
 /// Chandrasekhar's explicit integral representation of the isotropic H-function, the
@@ -608,6 +592,7 @@ impl SemiInfinite {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::quadrature::gauss_legendre;
 
     /// ∫ₐᵇ f by an n-point Gauss–Legendre rule.
     fn gl(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
