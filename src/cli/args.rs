@@ -420,24 +420,57 @@ mod tests {
 }
 
 /// `--estimator` of `droplet slab` and `droplet render`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Estimator {
     /// droplet's unbiased estimators.
     Unbiased,
-    /// The original paper's options ([`PaperArgs`]).
+    /// The original paper's options (--max-path, --paper-weighting, --light-bias).
     Paper,
 }
 
-/// Parses `--estimator`: `unbiased` or `paper`.
-pub fn estimator(s: &str) -> Result<Estimator, CliError> {
-    match s {
-        "unbiased" => Ok(Estimator::Unbiased),
-        "paper" => Ok(Estimator::Paper),
-        o => Err(CliError::flag(
-            "--estimator",
-            format!("unknown '{o}'; valid: unbiased, paper"),
-        )),
+/// `--integrator` of `droplet slab` and `droplet render`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum IntegratorArg {
+    /// Light scattered once.
+    Single,
+    /// All orders of scattering.
+    Path,
+}
+
+/// The name a value of a value enum is spelt with on the command line (and in outputs).
+pub fn value_name(v: impl clap::ValueEnum) -> String {
+    v.to_possible_value()
+        .map(|p| p.get_name().to_string())
+        .unwrap_or_default()
+}
+
+/// clap's refusal of a value outside a fixed list, as one line in the form of the CLI's own
+/// errors (`--scene: unknown 'sunset'; valid: rainbow, fogbow, cloud`); `None` for any
+/// other error, which clap prints itself.
+pub fn invalid_value(e: &clap::Error) -> Option<CliError> {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    if e.kind() != ErrorKind::InvalidValue {
+        return None;
     }
+    let (
+        Some(ContextValue::String(arg)),
+        Some(ContextValue::String(value)),
+        Some(ContextValue::Strings(valid)),
+    ) = (
+        e.get(ContextKind::InvalidArg),
+        e.get(ContextKind::InvalidValue),
+        e.get(ContextKind::ValidValue),
+    )
+    else {
+        return None;
+    };
+    // clap names the flag with its value name: `--scene <SCENE>`.
+    let flag = arg.split_whitespace().next().unwrap_or(arg);
+    let valid = valid.join(", ");
+    Some(CliError::flag(
+        flag,
+        format!("unknown '{value}'; valid: {valid}"),
+    ))
 }
 
 /// The original paper's path-tracer options, shared by `droplet slab` and `droplet render`
@@ -460,6 +493,14 @@ pub struct PaperArgs {
 }
 
 impl PaperArgs {
+    /// The path tracer of `estimator`: droplet's unbiased one, or the paper's from the flags.
+    pub fn tracer_for(&self, estimator: Estimator) -> Result<PathTracer, CliError> {
+        match estimator {
+            Estimator::Unbiased => Ok(PathTracer::default()),
+            Estimator::Paper => self.tracer(),
+        }
+    }
+
     /// The paper's tracer from the flags.
     pub fn tracer(&self) -> Result<PathTracer, CliError> {
         let k = whole("--max-path", &self.max_path, Range::closed(1.0, 1e9))? as u32;

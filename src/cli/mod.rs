@@ -222,7 +222,12 @@ pub fn run() -> i32 {
         Ok(c) => c,
         Err(e) => {
             let code = e.exit_code();
-            let _ = e.print();
+            match args::invalid_value(&e) {
+                Some(one_line) => eprintln!("error: {one_line}"),
+                None => {
+                    let _ = e.print();
+                }
+            }
             return code;
         }
     };

@@ -9,7 +9,7 @@ use droplet::water::{IndexModel, Water};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use super::args::{CliError, json_line, number_in, whole, whole_list};
+use super::args::{CliError, JsonArg, json_line, number_in, whole, whole_list};
 
 /// The flags of `droplet radii` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -38,9 +38,8 @@ pub struct RadiiArgs {
     /// Compare the point-source phase functions instead of the sun's-disc averages.
     #[arg(long)]
     no_sun_disc: bool,
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
 #[derive(Serialize)]
@@ -115,7 +114,7 @@ pub fn run(a: &RadiiArgs) -> Result<String, CliError> {
         sun_disc: study.sun_disc,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
     let mut text = format!(

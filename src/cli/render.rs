@@ -16,30 +16,29 @@ use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    CliError, PaperArgs, SeedArg, ToleranceArg, list, number_in, optional_number_in,
-    output_dir_exists, read_table, whole,
+    CliError, Estimator, IntegratorArg, PaperArgs, SeedArg, ToleranceArg, list, number_in,
+    optional_number_in, output_dir_exists, read_table, value_name, whole,
 };
 
 /// The flags of `droplet render` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// rainbow (rain curtain, 0.5 mm drops), fogbow (fog, 15 µm drops) or cloud (a cumulus
-    /// of 10 µm drops lit from the side).
-    #[arg(long, value_name = "SCENE")]
-    scene: String,
+    /// The scene to render.
+    #[arg(long, value_enum, value_name = "SCENE")]
+    scene: SceneArg,
     /// For --scene cloud: the cloud's density from a Mitsuba 3 `.vol` grid file (1 channel,
     /// float32; its bounding box in metres, values scaled by the drops' number density)
     /// instead of the procedural cloud.
     #[arg(long, value_name = "FILE.vol")]
     grid: Option<PathBuf>,
-    /// single (sunlight scattered once) or path (all orders).
-    #[arg(long, default_value = "path", value_name = "I")]
-    integrator: String,
+    /// The integrator: sunlight scattered once, or all orders.
+    #[arg(long, value_enum, default_value = "path", value_name = "I")]
+    integrator: IntegratorArg,
     /// unbiased, or paper: for path, the original paper's options (--max-path,
     /// --paper-weighting, --light-bias; only paths reaching a light count, so the sun is
     /// replaced by the paper's planar light); for single, its ray marching without jitter.
-    #[arg(long, default_value = "unbiased", value_name = "E")]
-    estimator: String,
+    #[arg(long, value_enum, default_value = "unbiased", value_name = "E")]
+    estimator: Estimator,
     /// Samples per pixel, each one camera ray carrying four wavelengths.
     #[arg(long, default_value = "16", value_name = "N")]
     spp: String,
@@ -94,7 +93,22 @@ pub struct RenderArgs {
     paper: PaperArgs,
 }
 
-const SCENES: &str = "rainbow, fogbow, cloud";
+/// `--scene`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SceneArg {
+    /// A rain curtain of 0.5 mm drops.
+    Rainbow,
+    /// A fog bank of 15 µm drops.
+    Fogbow,
+    /// A cumulus of 10 µm drops lit from the side.
+    Cloud,
+}
+
+impl std::fmt::Display for SceneArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&value_name(*self))
+    }
+}
 
 fn style(template: &str) -> ProgressStyle {
     ProgressStyle::with_template(template)
@@ -134,7 +148,7 @@ fn output_path(flag: &str, path: &Path) -> Result<(), CliError> {
 
 /// What was asked, validated, before the scene is built.
 struct Plan {
-    scene: String,
+    scene: SceneArg,
     paper: bool,
     path: Option<PathTracer>,
     march_step: Option<f64>,
@@ -151,24 +165,11 @@ struct Plan {
 }
 
 fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
-    let scene = a.scene.as_str();
-    if !matches!(scene, "rainbow" | "fogbow" | "cloud") {
-        return Err(CliError::flag(
-            "--scene",
-            format!("unknown '{scene}'; valid: {SCENES}"),
-        ));
-    }
-    let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
-    let path = match a.integrator.as_str() {
-        "single" => None,
-        "path" if paper => Some(a.paper.tracer()?),
-        "path" => Some(PathTracer::default()),
-        o => {
-            return Err(CliError::flag(
-                "--integrator",
-                format!("unknown '{o}'; valid: single, path"),
-            ));
-        }
+    let scene = a.scene;
+    let paper = a.estimator == Estimator::Paper;
+    let path = match a.integrator {
+        IntegratorArg::Single => None,
+        IntegratorArg::Path => Some(a.paper.tracer_for(a.estimator)?),
     };
     let mut path = path;
     if let Some(f) = &a.sun_guiding {
@@ -247,7 +248,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         }
     }
     let grid = match &a.grid {
-        Some(_) if scene != "cloud" => {
+        Some(_) if scene != SceneArg::Cloud => {
             return Err(CliError::flag(
                 "--grid",
                 "a density grid is for --scene cloud",
@@ -263,7 +264,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         .transpose()?;
     Ok(Plan {
         table,
-        scene: scene.into(),
+        scene,
         paper,
         path,
         march_step,
@@ -292,8 +293,8 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
     let done = || bar.inc(1);
     let spectrum = p.spectrum.clone();
     let peak = |default: Option<f64>| p.forward_peak_deg.unwrap_or(default);
-    let scene = match p.scene.as_str() {
-        "rainbow" => {
+    let scene = match p.scene {
+        SceneArg::Rainbow => {
             let mut s = RainbowScene {
                 spectrum,
                 ..RainbowScene::default()
@@ -304,7 +305,7 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 None => s.build(&done),
             }
         }
-        "fogbow" => {
+        SceneArg::Fogbow => {
             let mut s = FogbowScene {
                 spectrum,
                 ..FogbowScene::default()
@@ -315,7 +316,7 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 None => s.build(&done),
             }
         }
-        _ => {
+        SceneArg::Cloud => {
             let mut s = CloudScene {
                 spectrum,
                 grid: p.grid.clone(),

@@ -9,12 +9,15 @@ use droplet::error::Range;
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::Phase;
 use droplet::volume::estimate::VOV_LIMIT;
-use droplet::volume::path::{PathTracer, SUN_GUIDING};
+use droplet::volume::path::SUN_GUIDING;
 use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, Integrator, MU, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, SeedArg, number_in, optional_number_in, read_table, whole};
+use super::args::{
+    CliError, Estimator, IntegratorArg, JsonArg, PaperArgs, SeedArg, json_line, number_in,
+    optional_number_in, read_table, value_name, whole,
+};
 
 /// The sun guiding of a table phase under the sun when `--sun-guiding` is not given. On the
 /// 500 µm rain slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths each side) ε = 0.05 / 0.1
@@ -23,6 +26,24 @@ use super::args::{CliError, PaperArgs, SeedArg, number_in, optional_number_in, r
 /// whose VOVs both pass, each side within 3σ + 1 % of the truncated estimate. The tail is not
 /// gone: a full run (other streams) read up ± 3.5 % with VOV 0.25, down ± 0.70 %.
 const DEFAULT_SUN_GUIDING: f64 = 0.05;
+
+/// `--light` of `droplet slab`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum LightArg {
+    /// The collimated sun, E⊥ = 1 at μ₀.
+    Sun,
+    /// The paper's diffuse planar light above, radiance 1/π.
+    Planar,
+}
+
+/// `--only` of `droplet slab`: the side whose radiance alone is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SideArg {
+    /// The top.
+    Up,
+    /// The bottom.
+    Down,
+}
 
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -47,17 +68,16 @@ pub struct SlabArgs {
     /// (180 with μ = μ₀ is backscatter).
     #[arg(long, default_value = "0", value_name = "DEG")]
     azimuth_deg: String,
-    /// sun (collimated, E⊥ = 1 at μ₀) or planar (the paper's diffuse planar light above,
-    /// radiance 1/π: unit irradiance on the top).
-    #[arg(long, default_value = "sun", value_name = "LIGHT")]
-    light: String,
-    /// single (once-scattered light only) or path (all orders).
-    #[arg(long, default_value = "path", value_name = "I")]
-    integrator: String,
+    /// The light: the sun, or the paper's planar light (unit irradiance on the top).
+    #[arg(long, value_enum, default_value = "sun", value_name = "LIGHT")]
+    light: LightArg,
+    /// The integrator: once-scattered light only, or all orders.
+    #[arg(long, value_enum, default_value = "path", value_name = "I")]
+    integrator: IntegratorArg,
     /// unbiased, or paper (its options: --max-path, --paper-weighting, --light-bias; only
     /// paths reaching the light count, no next-event estimation, no Russian roulette).
-    #[arg(long, default_value = "unbiased", value_name = "E")]
-    estimator: String,
+    #[arg(long, value_enum, default_value = "unbiased", value_name = "E")]
+    estimator: Estimator,
     #[command(flatten)]
     paper: PaperArgs,
     /// Single scattering by the paper's ray marching with this step (optical depths);
@@ -77,16 +97,15 @@ pub struct SlabArgs {
     sun_guiding: Option<String>,
     /// Estimate only the radiance leaving `up` (the top) or `down` (the bottom), one camera
     /// path per sample and nothing else: for timing the estimator.
-    #[arg(long, value_name = "SIDE")]
-    only: Option<String>,
+    #[arg(long, value_enum, value_name = "SIDE")]
+    only: Option<SideArg>,
     /// Samples (each one photon in, one camera path up and one down).
     #[arg(long, default_value = "100000", value_name = "N")]
     samples: String,
     #[command(flatten)]
     seed: SeedArg,
-    /// Print one JSON object.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
 #[derive(serde::Serialize)]
@@ -154,33 +173,19 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
     )?;
     let samples = whole("--samples", &a.samples, Range::closed(2.0, 1e12))?;
     let seed = a.seed.get()?;
-    let illumination = match a.light.as_str() {
-        "sun" => Illumination::Collimated,
-        "planar" => Illumination::Diffuse,
-        o => {
-            return Err(CliError::flag(
-                "--light",
-                format!("unknown '{o}'; valid: sun, planar"),
-            ));
-        }
+    let illumination = match a.light {
+        LightArg::Sun => Illumination::Collimated,
+        LightArg::Planar => Illumination::Diffuse,
     };
-    let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
-    let integrator = match a.integrator.as_str() {
-        "single" => Integrator::Single(match &a.march_step {
+    let integrator = match a.integrator {
+        IntegratorArg::Single => Integrator::Single(match &a.march_step {
             Some(s) => SingleScatter::Marching {
                 step: number_in("--march-step", s, Range::open_closed(0.0, f64::MAX))?,
                 jitter: true,
             },
             None => SingleScatter::FreeFlight,
         }),
-        "path" if paper => Integrator::Path(a.paper.tracer()?),
-        "path" => Integrator::Path(PathTracer::default()),
-        o => {
-            return Err(CliError::flag(
-                "--integrator",
-                format!("unknown '{o}'; valid: single, path"),
-            ));
-        }
+        IntegratorArg::Path => Integrator::Path(a.paper.tracer_for(a.estimator)?),
     };
     let phase = parse_phase(&a.phase)?;
     let mut integrator = integrator;
@@ -223,7 +228,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             ],
         )
     })?;
-    if paper && illumination == Illumination::Collimated {
+    if a.estimator == Estimator::Paper && illumination == Illumination::Collimated {
         eprintln!(
             "note: the paper's estimator counts only paths that reach the light; a collimated sun \
              cannot be reached, so its radiances are 0 (use --light planar)"
@@ -244,17 +249,8 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         let d = done.fetch_add(n, Ordering::Relaxed) + n;
         bar.set_position(d);
     };
-    if let Some(side) = &a.only {
-        let up = match side.as_str() {
-            "up" => true,
-            "down" => false,
-            o => {
-                return Err(CliError::flag(
-                    "--only",
-                    format!("unknown '{o}'; valid: up, down"),
-                ));
-            }
-        };
+    if let Some(side) = a.only {
+        let up = side == SideArg::Up;
         let e = spec
             .radiance_only(up, truncate.map(f64::to_radians), &progress)
             .map_err(|e| {
@@ -273,7 +269,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             "phase": phase.name(),
         });
         vov_warning(&[(key, e.vov[0])]);
-        return Ok(if a.json {
+        return Ok(if a.json.on() {
             v.to_string() + "\n"
         } else {
             format!(
@@ -303,9 +299,9 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         vov: r.vov,
         samples,
         seconds,
-        integrator: a.integrator.clone(),
-        estimator: a.estimator.clone(),
-        light: a.light.clone(),
+        integrator: value_name(a.integrator),
+        estimator: value_name(a.estimator),
+        light: value_name(a.light),
         phase: phase.name(),
     };
     let v = &r.vov;
@@ -316,18 +312,16 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         ("radiance_up", v.radiance_up),
         ("radiance_down", v.radiance_down),
     ]);
-    if a.json {
-        return serde_json::to_string(&out)
-            .map(|s| s + "\n")
-            .map_err(|e| CliError::flag("--json", e));
+    if a.json.on() {
+        return json_line(&out);
     }
     let e = &r.stderr;
     let mut s = format!(
         "slab: ω = {albedo}, τ = {optical_depth}, phase {}, μ₀ = {mu0}, μ = {view_mu}, φ = {azimuth_deg}°, {} light, {} integrator, {} estimator\n",
         phase.name(),
-        a.light,
-        a.integrator,
-        a.estimator
+        value_name(a.light),
+        value_name(a.integrator),
+        value_name(a.estimator)
     );
     let rows = [
         ("reflectance R", r.reflectance, e.reflectance),
