@@ -105,10 +105,10 @@ pub fn whole(flag: &str, s: &str, range: Range) -> Result<u64, CliError> {
 /// An optional flag's number in `range`: `None` when the flag is absent.
 pub fn optional_number_in(
     flag: &str,
-    s: Option<&String>,
+    s: &Option<String>,
     range: Range,
 ) -> Result<Option<f64>, CliError> {
-    s.map(|s| number_in(flag, s, range)).transpose()
+    s.as_ref().map(|s| number_in(flag, s, range)).transpose()
 }
 
 /// A list of whole numbers in `range`, read as [`list`] reads it.

@@ -54,7 +54,7 @@ fn pair(flag: &str, s: &str, range: Range) -> Result<(f64, f64), CliError> {
 pub fn run(a: &LeeArgs) -> Result<String, CliError> {
     let radius_um = pair("--radius-um", &a.radius_um, Range::open_closed(0.0, 1e5))?;
     let angles_deg = pair("--angles-deg", &a.angles_deg, Range::closed(0.0, 180.0))?;
-    let spread = optional_number_in("--spread", a.spread.as_ref(), Range::open_closed(0.0, 1.0))?;
+    let spread = optional_number_in("--spread", &a.spread, Range::open_closed(0.0, 1.0))?;
     let spec = LeeSpec {
         radius_um,
         columns: (whole("--columns", &a.columns, Range::closed(2.0, 4000.0))? as usize),

@@ -187,11 +187,8 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
             }
         }
     }
-    let march_step = optional_number_in(
-        "--march-step",
-        a.march_step.as_ref(),
-        Range::open_closed(0.0, 1e6),
-    )?;
+    let march_step =
+        optional_number_in("--march-step", &a.march_step, Range::open_closed(0.0, 1e6))?;
     if march_step.is_some() && path.is_some() {
         return Err(CliError::flag(
             "--march-step",
@@ -208,11 +205,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         .as_ref()
         .map(|s| whole("--threads", s, Range::closed(1.0, 1024.0)).map(|t| t as usize))
         .transpose()?;
-    let exposure = optional_number_in(
-        "--exposure",
-        a.exposure.as_ref(),
-        Range::open_closed(0.0, 1e300),
-    )?;
+    let exposure = optional_number_in("--exposure", &a.exposure, Range::open_closed(0.0, 1e300))?;
     let spectrum = TableSettings {
         wavelengths_nm: list("--wavelengths-nm", &a.wavelengths_nm, VISIBLE_NM)?,
         tolerance: a.tolerance.get()?,

@@ -27,6 +27,9 @@ use super::args::{
 /// gone: a full run (other streams) read up ± 3.5 % with VOV 0.25, down ± 0.70 %.
 const DEFAULT_SUN_GUIDING: f64 = 0.05;
 
+/// `--truncate-deg`: a forward peak's half-angle, degrees.
+const TRUNCATE_DEG: Range = Range::open_closed(0.0, 10.0);
+
 /// `--light` of `droplet slab`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum LightArg {
@@ -202,11 +205,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
     } else if a.sun_guiding.is_some() {
         return Err(super::args::no_guiding_in_single());
     }
-    let truncate = optional_number_in(
-        "--truncate-deg",
-        a.truncate_deg.as_ref(),
-        Range::open_closed(0.0, 10.0),
-    )?;
+    let truncate = optional_number_in("--truncate-deg", &a.truncate_deg, TRUNCATE_DEG)?;
     let spec = SlabSpec {
         albedo,
         optical_depth,

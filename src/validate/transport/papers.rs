@@ -122,28 +122,22 @@ pub(super) fn papers_options(ctx: &Context, r: &Reference, out: &mut Vec<Check>)
         )
         .source(r.source("van_de_hulst_1980_table_12")),
     );
-    // Biased by design: measured.
+    // Biased by design: measured, each against the exact answer with a 5σ threshold.
+    let departs = |name: String, result: &SlabResult| {
+        let (v, se) = up(result);
+        let check = Check::departs(Section::Transport, name, exact, v, 5.0 * se);
+        (check.source(source.clone()), v - exact, se)
+    };
     for (k, seed) in [(4u32, 703), (16, 704)] {
         let cut = run(PathTracer::paper(k, Weighting::Unbiased, 0.0)?, seed)?;
-        let (v, se) = up(&cut);
-        let d = v - exact;
-        out.push(
-            Check::departs(
-                Section::Transport,
-                format!("paper's cut after K = {k} events (no roulette) loses energy"),
-                exact,
-                v,
-                5.0 * se,
-            )
-            .with_pass(d < -5.0 * se)
-            .source(source.clone())
-            .note(format!(
-                "measured bias {:+.2} % = {:.1}σ (σ = {se:.2e}, {n} samples); passes when the \
-                 estimate lies more than 5σ below the exact answer, as a cut must",
-                100.0 * d / exact,
-                d / se
-            )),
-        );
+        let name = format!("paper's cut after K = {k} events (no roulette) loses energy");
+        let (check, d, se) = departs(name, &cut);
+        out.push(check.with_pass(d < -5.0 * se).note(format!(
+            "measured bias {:+.2} % = {:.1}σ (σ = {se:.2e}, {n} samples); passes when the \
+             estimate lies more than 5σ below the exact answer, as a cut must",
+            100.0 * d / exact,
+            d / se
+        )));
     }
     let events = run(
         PathTracer {
@@ -152,24 +146,14 @@ pub(super) fn papers_options(ctx: &Context, r: &Reference, out: &mut Vec<Check>)
         },
         705,
     )?;
-    let (v, se) = up(&events);
-    out.push(
-        Check::departs(
-            Section::Transport,
-            "paper's weight (1/(4π))^s, s = events, on top of f/q",
-            exact,
-            v,
-            5.0 * se,
-        )
-        .with_pass(v - exact < -5.0 * se)
-        .source(source.clone())
-        .note(format!(
-            "measured bias {:+.1} % = {:.0}σ; passes when the estimate lies more than 5σ below \
-             the exact answer (each event scales the path by 1/(4π))",
-            100.0 * (v - exact) / exact,
-            (v - exact) / se
-        )),
-    );
+    let name = "paper's weight (1/(4π))^s, s = events, on top of f/q";
+    let (check, d, se) = departs(name.into(), &events);
+    out.push(check.with_pass(d < -5.0 * se).note(format!(
+        "measured bias {:+.1} % = {:.0}σ; passes when the estimate lies more than 5σ below \
+         the exact answer (each event scales the path by 1/(4π))",
+        100.0 * d / exact,
+        d / se
+    )));
     let uncorrected = run(
         PathTracer {
             light_bias: 0.5,
@@ -178,23 +162,14 @@ pub(super) fn papers_options(ctx: &Context, r: &Reference, out: &mut Vec<Check>)
         },
         706,
     )?;
-    let (v, se) = up(&uncorrected);
-    out.push(
-        Check::departs(
-            Section::Transport,
-            "paper's light bias b = 0.5, weighted as if drawn from the phase function",
-            exact,
-            v,
-            5.0 * se,
-        )
-        .source(source.clone())
-        .note(format!(
-            "measured bias {:+.2} % = {:.1}σ; passes when it departs from the exact answer by \
-             more than 5σ (biased by design)",
-            100.0 * (v - exact) / exact,
-            (v - exact) / se
-        )),
-    );
+    let name = "paper's light bias b = 0.5, weighted as if drawn from the phase function";
+    let (check, d, se) = departs(name.into(), &uncorrected);
+    out.push(check.note(format!(
+        "measured bias {:+.2} % = {:.1}σ; passes when it departs from the exact answer by \
+         more than 5σ (biased by design)",
+        100.0 * d / exact,
+        d / se
+    )));
     // The events weight at K = 1: exactly 1/(4π) of the same paths.
     let plain1 = run(PathTracer::paper(1, Weighting::Unbiased, 0.0)?, 707)?;
     let events1 = run(PathTracer::paper(1, Weighting::PaperEvents, 0.0)?, 707)?;
