@@ -39,7 +39,7 @@
 //! tabulation of ȳ S as [`VisibleWavelengths`]' density, so with those wavelengths and
 //! L = 1 every sample's Y is the same number to rounding, ∫₃₈₀⁷⁸⁰ ȳ S dλ / N = 1 − 3.1·10⁻⁶
 //! (the sampler leaves out the CMFs' tails outside 380–780 nm): zero variance in Y, while
-//! X and Z vary with x̄/ȳ and z̄/ȳ (relative standard deviations 0.69 and 3.45 a sample).
+//! X and Z vary with x̄/ȳ and z̄/ȳ.
 //!
 //! **Lanes that contribute 0.** A wavelength outside 360–830 nm (w = 0 there), and a lane
 //! whose density is exactly 0: that is how an integrator terminates secondary wavelengths

@@ -45,12 +45,9 @@
 //! within 2°: the diffraction half of Q_ext ≈ 2.
 //!
 //! Why: next-event estimation toward the collimated sun evaluates p at the angle between the
-//! path and the sun, so untruncated, the rare path that runs toward the sun collects p(0).
-//! In the default cloud (image centre, 2–4·10⁵ samples) a sample's radiance then has a
-//! relative standard deviation of 30 to 60 (its estimate itself dominated by the largest
-//! samples) and 30–40 % of the mean comes from 0.1 % of the samples; truncated at 5°, 3.7
-//! and 7 %. The truncated means at 2°, 5° and 10° agree within 1–2 %, and with the
-//! untruncated one within its (large) error. Single scattering gains too: untruncated, it
+//! path and the sun, so untruncated, the rare path that runs toward the sun collects p(0),
+//! and a few samples carry much of the mean (the README gives the cloud's numbers). Single
+//! scattering gains too: untruncated, it
 //! removes from the sunbeam the half of the extinction that diffraction turns by a fraction
 //! of a degree, light that in fact still arrives. The price is that each truncated event
 //! keeps its direction instead of turning it by up to θ_c. `forward_peak_deg = None` keeps

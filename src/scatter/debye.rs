@@ -9,7 +9,7 @@
 //!
 //! let rainbow = Debye::new(2)?;
 //! let (s1, _s2) = rainbow.amplitudes(1000.0, Complex64::new(1.333, 0.0), &[139f64.to_radians()])?;
-//! assert!((s1[0].norm_sqr() / 1e6 - 0.68367).abs() < 1e-5); // formula sheet §4.4
+//! assert!((s1[0].norm_sqr() / 1e6 - 0.68367).abs() < 1e-5); // the pinned value of tests/debye.rs
 //! # Ok::<(), droplet::Error>(())
 //! ```
 //!
@@ -26,7 +26,7 @@
 //! * R₁₁ = [m ξ′(x) ξ(y) − ξ(x) ξ′(y)]/D (internal reflection),
 //! * T₁₂ = −2i/D, T₂₁ = m T₁₂ (transmission in and out),
 //!
-//! and the same for bₙ with m moved to the other product (formula sheet §4.2). Then
+//! and the same for bₙ with m moved to the other product. Then
 //!
 //! a⁽⁰⁾ = (1 − R₂₂)/2,  a⁽ᵖ⁾ = −½ T₂₁T₁₂ R₁₁ᵖ⁻¹ (p ≥ 1),  Σₚ a⁽ᵖ⁾ = ½[1 − R₂₂ − T₂₁T₁₂/(1 − R₁₁)] = aₙ,
 //!
@@ -35,76 +35,21 @@
 //!
 //! # How it is computed without overflow
 //!
-//! Written with the functions themselves the factors overflow: ζ(y) ~ e^{Im y}, ξ(x) grows
-//! super-exponentially for n > x, and high orders need n up to |mx|. The remedy is the one
-//! of Shen & Wang (H. Shen and L. Wang, Appl. Opt. 49, 2422 (2010)) and of stable Mie codes:
-//! logarithmic derivatives and bounded ratios instead of the functions. The particular forms
-//! below are derived here from Hovenac & Lock's definitions (and checked against a 50-digit
-//! evaluation of those definitions): numerator and denominator of every factor are divided
-//! by ξ(x)ψ(y), or by ξ(x)ξ(y). Let α = m, β = 1 for aₙ and α = 1, β = m for bₙ,
-//! D¹ = ψ′/ψ, D³ = ξ′/ξ, D²(x) = D³(x)* (x is real), and
-//!
-//! * E₁ = βD¹(y) − αD³(x), E₃ = βD³(y) − αD³(x), F₁ = βD¹(y) − αD²(x), F₃ = βD³(y) − αD²(x),
-//! * ν = D³(y) − D¹(y) = i/(ψ(y)ξ(y)) (the Wronskian ψξ′ − ψ′ξ = i),
-//! * ρ = ξ(y)/ψ(y) = −i ξ(y)² ν, and u = ξ(x)/|ξ(x)|.
-//!
-//! With Q = 2E₁ − ρE₃ (that is D/(ξ(x)ψ(y)), using ζ = 2ψ − ξ):
-//!
-//! R₁₁ = −ρE₃/Q,  R₂₂ = −u*²(2F₁ − ρF₃)/Q,  1 − R₁₁ = 2E₁/Q,
-//! a⁽¹⁾ = −2imρν/(ξ(x)² Q²),  Σ_{p≥1} a⁽ᵖ⁾ = a⁽¹⁾/(1 − R₁₁) = −imρν/(ξ(x)² Q E₁).
-//!
-//! These are used while |ρ| ≤ 1. Where |ρ| > 1 (always for real m; for n > |y| in general)
-//! the same expressions divided through by ρ are used, with σ = 1/ρ: Q′ = 2σE₁ − E₃,
-//! R₁₁ = −E₃/Q′, R₂₂ = −u*²(2σF₁ − F₃)/Q′, a⁽¹⁾ = −2imσν/(ξ(x)²Q′²),
-//! Σ_{p≥1} a⁽ᵖ⁾ = −imν/(ξ(x)² Q′ E₁). Every quantity in them is bounded: |ρ| or |σ| ≤ 1, the
-//! log-derivative combinations are O(n/x), and |1/ξₙ(x)²| ≤ 1. The one large function, ξ(y),
-//! enters only through ρ, which is formed from a log magnitude and a phase, so it underflows
-//! to 0 (opaque drop: no internal wave) instead of overflowing. Nothing divides by ψ(y) or
-//! ζ(y), which have zeros (ψ on the real axis, ζ in the upper half-plane).
-//!
-//! The pieces:
-//! * D¹ₙ(y) by the downward recurrence Dₙ₋₁ = n/y − 1/(Dₙ + n/y), stable for all complex y,
-//!   started from the exact value at the top term ([`log_derivative`], Lentz's continued
-//!   fraction), as the Mie solver does; D¹ₙ(x) the same way, beyond the edge only.
-//! * ξₙ(x) and ξₙ(y) by the upward recurrence ξₙ = ((2n − 1)/z) ξₙ₋₁ − ξₙ₋₂ from
-//!   ξ₋₁ = e^{iz}, ξ₀ = −ie^{iz}, carried with a separate log scale; D³ₙ = ξₙ₋₁/ξₙ − n/z.
-//!   For Im z ≥ 0 ξ is the dominant solution upward (|ξₙ/ψₙ| and |ξₙ/ζₙ| grow with n), so
-//!   rounding errors do not grow relative to it.
-//! * a⁽⁰⁾ beyond the edge. Where τ = 2ψ(x)/ξ(x) is small (|τ| < 0.01, n well above x),
-//!   R₂₂ → 1 and 1 − R₂₂ would cancel. There u*² = τ − 1 and E − F = −αγ, with
-//!   τ = 2i/(ξ(x)²(D³(x) − D¹(x))) and γ = D³(x) − D²(x) = 2i/|ξ(x)|², give
-//!   1 − R₂₂ = [αγ(ρ − 2) + τ(2F₁ − ρF₃)]/Q (σ form: [αγ(1 − 2σ) + τ(2σF₁ − F₃)]/Q′),
-//!   which keeps a⁽⁰⁾ accurate relative to itself as it falls to 0.
-//! * Powers R₁₁ᵖ⁻¹ by repeated squaring.
-//!
-//! The orders sum back to the Mie coefficients to ~3×10⁻¹⁴ at x = 10³ and ~10⁻¹² at
-//! x = 2×10⁴ (tests/debye.rs), the size of the Mie solver's own rounding there; each order
-//! agrees with a 50-digit evaluation of Hovenac & Lock's definitions to 10⁻¹⁰.
+//! Written with the functions themselves the factors overflow (ζ(y) ~ e^{Im y}, ξ(x) grows
+//! super-exponentially for n > x). As in Shen & Wang (H. Shen and L. Wang, Appl. Opt. 49,
+//! 2422 (2010)) and stable Mie codes, every factor is written with logarithmic derivatives
+//! and bounded ratios instead; the forms, derived here from Hovenac & Lock's definitions and
+//! checked against a 50-digit evaluation of them, are given where they are computed (the
+//! private `waves`). tests/debye.rs checks that the orders sum back to the Mie coefficients.
 //!
 //! # Number of terms
 //!
-//! Order p needs more partial waves than Wiscombe's N = x + 4.05x^{1/3} + 2: the internal
-//! reflection factor of the waves just beyond the edge (n ≳ x, tunnelling in and out) is
-//! close to 1, so relative to the geometric waves (|R₁₁| a Fresnel factor) their share of
-//! order p grows ~p-fold. Tazaki's code sums to max(N, |mx|) + 15 (formula sheet §4.2).
-//! Here:
-//!
-//! 1. The waves are computed to the edge n_edge = ⌊x + 8x^{1/3} + 16⌋.
-//! 2. Order p keeps n = 1, …, Nₚ, Nₚ the last n at which a⁽ᵖ⁾ₙ or b⁽ᵖ⁾ₙ exceeds 10⁻¹⁴ of
-//!    the order's largest coefficient (in max(|Re|, |Im|), which does not underflow).
-//! 3. Beyond the edge every order p ≥ 1 is bounded by the p = 1 factor of the last wave
-//!    computed (|R₁₁| ≤ 1, and the tunnelling factor falls with n). If that bound is not
-//!    100 times below the truncation level, the waves are recomputed to the cap
-//!    ⌊X + 8X^{1/3} + 16⌋, X = max(x, Re(m) x), and step 2 is repeated. This happens for
-//!    absorbing drops at high p, whose light is carried by waves just below |mx| (they graze
-//!    inside and are hardly absorbed).
-//!
-//! For a transparent drop this gives Nₚ ≈ x + (6.6 + log₁₀(p)/3) x^{1/3}: at x = 10³,
-//! Nₚ = 1065 … 1076 for p = 0 … 1000 (Wiscombe's N = 1042); at x = 5000, 5111 … 5130 (5071).
-//! For m = 1.333 + 0.001i at x = 10³, p = 100 keeps 1091 and p = 1000 keeps 1370 ≈ |mx| + 37.
-//! The dropped waves change an order's amplitudes by less than 10⁻¹² of its peak, while
-//! Wiscombe's N leaves p = 100 off by 7×10⁻⁶ of its peak at x = 10³ (tests/debye.rs).
-//! [`DebyeSeries::new`] keeps the largest Nₚ of its orders and of the remainder.
+//! Order p needs more partial waves than Wiscombe's N = x + 4.05x^{1/3} + 2 (the waves
+//! just beyond the edge tunnel in and out with an internal reflection factor close to 1).
+//! Each order keeps the waves down to 10⁻¹⁴ of its largest coefficient, computed to
+//! ⌊x + 8x^{1/3} + 16⌋ and, when a bound says that is short (absorbing drops at high p),
+//! to ⌊X + 8X^{1/3} + 16⌋, X = max(x, Re(m) x); the rule is stated in full at the private
+//! `waves_for`.
 //!
 //! # Domain
 //!
@@ -227,6 +172,54 @@ fn cap_terms(x: f64, m: Complex64) -> usize {
 
 /// The Debye factors of partial waves n = 1, …, `n_terms`: [for aₙ, for bₙ] at index n − 1.
 /// (x, m) must be in the domain and n_terms ≤ [`MAX_TERMS`].
+///
+/// # Without overflow
+///
+/// Written with the functions themselves the factors overflow: ζ(y) ~ e^{Im y}, ξ(x) grows
+/// super-exponentially for n > x, and high orders need n up to |mx|. The remedy is the one
+/// of Shen & Wang (H. Shen and L. Wang, Appl. Opt. 49, 2422 (2010)) and of stable Mie codes:
+/// logarithmic derivatives and bounded ratios instead of the functions. The particular forms
+/// below are derived here from Hovenac & Lock's definitions (and checked against a 50-digit
+/// evaluation of those definitions): numerator and denominator of every factor are divided
+/// by ξ(x)ψ(y), or by ξ(x)ξ(y). Let α = m, β = 1 for aₙ and α = 1, β = m for bₙ,
+/// D¹ = ψ′/ψ, D³ = ξ′/ξ, D²(x) = D³(x)* (x is real), and
+///
+/// * E₁ = βD¹(y) − αD³(x), E₃ = βD³(y) − αD³(x), F₁ = βD¹(y) − αD²(x), F₃ = βD³(y) − αD²(x),
+/// * ν = D³(y) − D¹(y) = i/(ψ(y)ξ(y)) (the Wronskian ψξ′ − ψ′ξ = i),
+/// * ρ = ξ(y)/ψ(y) = −i ξ(y)² ν, and u = ξ(x)/|ξ(x)|.
+///
+/// With Q = 2E₁ − ρE₃ (that is D/(ξ(x)ψ(y)), using ζ = 2ψ − ξ):
+///
+/// R₁₁ = −ρE₃/Q,  R₂₂ = −u*²(2F₁ − ρF₃)/Q,  1 − R₁₁ = 2E₁/Q,
+/// a⁽¹⁾ = −2imρν/(ξ(x)² Q²),  Σ_{p≥1} a⁽ᵖ⁾ = a⁽¹⁾/(1 − R₁₁) = −imρν/(ξ(x)² Q E₁).
+///
+/// These are used while |ρ| ≤ 1. Where |ρ| > 1 (always for real m; for n > |y| in general)
+/// the same expressions divided through by ρ are used, with σ = 1/ρ: Q′ = 2σE₁ − E₃,
+/// R₁₁ = −E₃/Q′, R₂₂ = −u*²(2σF₁ − F₃)/Q′, a⁽¹⁾ = −2imσν/(ξ(x)²Q′²),
+/// Σ_{p≥1} a⁽ᵖ⁾ = −imν/(ξ(x)² Q′ E₁). Every quantity in them is bounded: |ρ| or |σ| ≤ 1, the
+/// log-derivative combinations are O(n/x), and |1/ξₙ(x)²| ≤ 1. The one large function, ξ(y),
+/// enters only through ρ, which is formed from a log magnitude and a phase, so it underflows
+/// to 0 (opaque drop: no internal wave) instead of overflowing. Nothing divides by ψ(y) or
+/// ζ(y), which have zeros (ψ on the real axis, ζ in the upper half-plane).
+///
+/// The pieces:
+/// * D¹ₙ(y) by the downward recurrence Dₙ₋₁ = n/y − 1/(Dₙ + n/y), stable for all complex y,
+///   started from the exact value at the top term ([`log_derivative`], Lentz's continued
+///   fraction), as the Mie solver does; D¹ₙ(x) the same way, beyond the edge only.
+/// * ξₙ(x) and ξₙ(y) by the upward recurrence ξₙ = ((2n − 1)/z) ξₙ₋₁ − ξₙ₋₂ from
+///   ξ₋₁ = e^{iz}, ξ₀ = −ie^{iz}, carried with a separate log scale; D³ₙ = ξₙ₋₁/ξₙ − n/z.
+///   For Im z ≥ 0 ξ is the dominant solution upward (|ξₙ/ψₙ| and |ξₙ/ζₙ| grow with n), so
+///   rounding errors do not grow relative to it.
+/// * a⁽⁰⁾ beyond the edge. Where τ = 2ψ(x)/ξ(x) is small (|τ| < 0.01, n well above x),
+///   R₂₂ → 1 and 1 − R₂₂ would cancel. There u*² = τ − 1 and E − F = −αγ, with
+///   τ = 2i/(ξ(x)²(D³(x) − D¹(x))) and γ = D³(x) − D²(x) = 2i/|ξ(x)|², give
+///   1 − R₂₂ = [αγ(ρ − 2) + τ(2F₁ − ρF₃)]/Q (σ form: [αγ(1 − 2σ) + τ(2σF₁ − F₃)]/Q′),
+///   which keeps a⁽⁰⁾ accurate relative to itself as it falls to 0.
+/// * Powers R₁₁ᵖ⁻¹ by repeated squaring.
+///
+/// The orders sum back to the Mie coefficients to ~3×10⁻¹⁴ at x = 10³ and ~10⁻¹² at
+/// x = 2×10⁴ (tests/debye.rs), the size of the Mie solver's own rounding there; each order
+/// agrees with a 50-digit evaluation of Hovenac & Lock's definitions to 10⁻¹⁰.
 fn waves(x: f64, m: Complex64, n_terms: usize) -> Result<Vec<[Wave; 2]>> {
     let y = m * x;
     let i = Complex64::i();
@@ -373,6 +366,31 @@ fn needs_more(last: &[Wave; 2], top: f64) -> bool {
 /// The waves of (x, m) on which `keep` (returning (Nₚ, the largest magnitude)) is decided:
 /// first to the edge, then, if the bound says so, to the cap. Returns the waves truncated to
 /// the kept length.
+///
+/// # Number of terms
+///
+/// Order p needs more partial waves than Wiscombe's N = x + 4.05x^{1/3} + 2: the internal
+/// reflection factor of the waves just beyond the edge (n ≳ x, tunnelling in and out) is
+/// close to 1, so relative to the geometric waves (|R₁₁| a Fresnel factor) their share of
+/// order p grows ~p-fold. Tazaki's code sums to max(N, |mx|) + 15.
+/// Here:
+///
+/// 1. The waves are computed to the edge n_edge = ⌊x + 8x^{1/3} + 16⌋.
+/// 2. Order p keeps n = 1, …, Nₚ, Nₚ the last n at which a⁽ᵖ⁾ₙ or b⁽ᵖ⁾ₙ exceeds 10⁻¹⁴ of
+///    the order's largest coefficient (in max(|Re|, |Im|), which does not underflow).
+/// 3. Beyond the edge every order p ≥ 1 is bounded by the p = 1 factor of the last wave
+///    computed (|R₁₁| ≤ 1, and the tunnelling factor falls with n). If that bound is not
+///    100 times below the truncation level, the waves are recomputed to the cap
+///    ⌊X + 8X^{1/3} + 16⌋, X = max(x, Re(m) x), and step 2 is repeated. This happens for
+///    absorbing drops at high p, whose light is carried by waves just below |mx| (they graze
+///    inside and are hardly absorbed).
+///
+/// For a transparent drop this gives Nₚ ≈ x + (6.6 + log₁₀(p)/3) x^{1/3}: at x = 10³,
+/// Nₚ = 1065 … 1076 for p = 0 … 1000 (Wiscombe's N = 1042); at x = 5000, 5111 … 5130 (5071).
+/// For m = 1.333 + 0.001i at x = 10³, p = 100 keeps 1091 and p = 1000 keeps 1370 ≈ |mx| + 37.
+/// The dropped waves change an order's amplitudes by less than 10⁻¹² of its peak, while
+/// Wiscombe's N leaves p = 100 off by 7×10⁻⁶ of its peak at x = 10³ (tests/debye.rs).
+/// [`DebyeSeries::new`] keeps the largest Nₚ of its orders and of the remainder.
 fn waves_for(
     x: f64,
     m: Complex64,

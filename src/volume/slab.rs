@@ -41,7 +41,7 @@ use crate::error::{Error, Range, Result};
 use crate::sampling::DirectionSampler;
 use crate::sampling::sphere::Frame;
 
-/// The camera-side integrator ([`Integrator`](crate::volume::Integrator) under the slab's name).
+/// The camera-side integrator ([`Integrator`] under the slab's name).
 pub use super::integrator::Integrator;
 
 /// How the slab is lit.

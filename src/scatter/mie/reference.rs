@@ -6,9 +6,10 @@
 //! τₙ. It has no blocking, no vector code, no special cases and no ratio forms, so it is easy
 //! to check by eye. One change from BHMIE: the downward recurrence starts at
 //! 2 max(N, |mx|) + 50 instead of max(N, |mx|) + 15, because BHMIE's start leaves errors of
-//! ~1e-10 in Dₙ(mx) near n ≈ |mx| (measured against scatrs), while above |mx| each step
-//! shrinks the start error by about (|mx|/2n)², so from twice as high it is gone. It is slower, and it loses digits where the fast path does not (ψ₁ cancels
-//! for x ≲ 10⁻², so keep x ≳ 0.1 when comparing), which is why it is not the default.
+//! ~1e-10 in Dₙ(mx) near n ≈ |mx|, while above |mx| each step shrinks the start error by
+//! about (|mx|/2n)², so from twice as high it is gone. It is slower, and it loses digits
+//! where the fast path does not (ψ₁ cancels for x ≲ 10⁻², so keep x ≳ 0.1 when comparing),
+//! which is why it is not the default.
 
 use num_complex::Complex64;
 
