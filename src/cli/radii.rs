@@ -9,18 +9,13 @@ use droplet::water::{IndexModel, Water};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
-use super::args::{CliError, json_line, number_in, whole, whole_list};
+use super::args::{CliError, JsonArg, json_line, number_in, whole, whole_list};
 
 /// The flags of `droplet radii` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct RadiiArgs {
     /// Drop radius in µm (the mean for normal, the median for lognormal).
-    #[arg(
-        long,
-        default_value = "500",
-        allow_hyphen_values = true,
-        value_name = "R"
-    )]
+    #[arg(long, default_value = "500", value_name = "R")]
     radius_um: String,
     /// Size distribution: normal:SPREAD, lognormal:SPREAD, gamma:MU,LAMBDA or
     /// marshall-palmer:RATE (as for `droplet table`).
@@ -31,32 +26,20 @@ pub struct RadiiArgs {
         long = "wavelengths-nm",
         visible_alias = "wavelength-nm",
         default_value = "550",
-        allow_hyphen_values = true,
         value_name = "NM"
     )]
     wavelength_nm: String,
     /// Radius counts to compare, each with the Gauss and the equal-area rule.
-    #[arg(
-        long,
-        default_value = "8,16,32,64",
-        allow_hyphen_values = true,
-        value_name = "LIST"
-    )]
+    #[arg(long, default_value = "8,16,32,64", value_name = "LIST")]
     counts: String,
     /// Equal-area radii of the reference (more than every count).
-    #[arg(
-        long,
-        default_value = "1024",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "1024", value_name = "N")]
     reference: String,
     /// Compare the point-source phase functions instead of the sun's-disc averages.
     #[arg(long)]
     no_sun_disc: bool,
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
 #[derive(Serialize)]
@@ -131,7 +114,7 @@ pub fn run(a: &RadiiArgs) -> Result<String, CliError> {
         sun_disc: study.sun_disc,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
     let mut text = format!(

@@ -16,56 +16,40 @@ use droplet::volume::single_scatter::SingleScatter;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    CliError, PaperArgs, SeedArg, ToleranceArg, list, number_in, output_dir_exists, read_table,
-    whole,
+    CliError, Estimator, IntegratorArg, PaperArgs, SeedArg, ToleranceArg, list, number_in,
+    optional_number_in, output_dir_exists, read_table, value_name, whole,
 };
 
 /// The flags of `droplet render` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// rainbow (rain curtain, 0.5 mm drops), fogbow (fog, 15 µm drops) or cloud (a cumulus
-    /// of 10 µm drops lit from the side).
-    #[arg(long, value_name = "SCENE")]
-    scene: String,
+    /// The scene to render.
+    #[arg(long, value_enum, value_name = "SCENE")]
+    scene: SceneArg,
     /// For --scene cloud: the cloud's density from a Mitsuba 3 `.vol` grid file (1 channel,
     /// float32; its bounding box in metres, values scaled by the drops' number density)
     /// instead of the procedural cloud.
     #[arg(long, value_name = "FILE.vol")]
     grid: Option<PathBuf>,
-    /// single (sunlight scattered once) or path (all orders).
-    #[arg(long, default_value = "path", value_name = "I")]
-    integrator: String,
+    /// The integrator: sunlight scattered once, or all orders.
+    #[arg(long, value_enum, default_value = "path", value_name = "I")]
+    integrator: IntegratorArg,
     /// unbiased, or paper: for path, the original paper's options (--max-path,
     /// --paper-weighting, --light-bias; only paths reaching a light count, so the sun is
     /// replaced by the paper's planar light); for single, its ray marching without jitter.
-    #[arg(long, default_value = "unbiased", value_name = "E")]
-    estimator: String,
+    #[arg(long, value_enum, default_value = "unbiased", value_name = "E")]
+    estimator: Estimator,
     /// Samples per pixel, each one camera ray carrying four wavelengths.
-    #[arg(
-        long,
-        default_value = "16",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "16", value_name = "N")]
     spp: String,
     /// Image width, pixels.
-    #[arg(
-        long,
-        default_value = "320",
-        allow_hyphen_values = true,
-        value_name = "W"
-    )]
+    #[arg(long, default_value = "320", value_name = "W")]
     width: String,
     /// Image height, pixels.
-    #[arg(
-        long,
-        default_value = "180",
-        allow_hyphen_values = true,
-        value_name = "H"
-    )]
+    #[arg(long, default_value = "180", value_name = "H")]
     height: String,
     /// Threads (default: every core). The image is the same for any number.
-    #[arg(long, allow_hyphen_values = true, value_name = "T")]
+    #[arg(long, value_name = "T")]
     threads: Option<String>,
     #[command(flatten)]
     seed: SeedArg,
@@ -77,7 +61,7 @@ pub struct RenderArgs {
     pfm: Option<PathBuf>,
     /// Exposure of the PNG (XYZ × E before display); default: the 99.5th percentile of the
     /// pixels' largest linear sRGB channel maps to 1, so coloured pixels are not bleached.
-    #[arg(long, allow_hyphen_values = true, value_name = "E")]
+    #[arg(long, value_name = "E")]
     exposure: Option<String>,
     /// Render with this table's optics (any file `droplet table` writes, .json or .csv)
     /// instead of building the scene's drops' table; the scene keeps its geometry and number
@@ -92,24 +76,39 @@ pub struct RenderArgs {
     /// Truncate the drops' forward diffraction peak inside this angle, degrees, 0 < D ≤ 10,
     /// into unscattered light; 0 keeps the exact Mie optics (default: the scene's, 2° for
     /// rain, 5° for fog and cloud).
-    #[arg(long, allow_hyphen_values = true, value_name = "D")]
+    #[arg(long, value_name = "D")]
     forward_peak_deg: Option<String>,
     /// Single scattering by ray marching with this step, metres, jittered (unbiased in
     /// homogeneous media) or, with --estimator paper, not (default: the scene's choice,
     /// marching in rain and fog, free flights in the cloud).
-    #[arg(long, allow_hyphen_values = true, value_name = "M")]
+    #[arg(long, value_name = "M")]
     march_step: Option<String>,
     /// Sun-guided sampling for the path integrator: the probability 0 ≤ F < 1 of drawing a
     /// path's next direction from the drops' forward peak re-centred on the sun (unbiased for
     /// any F; not with the paper's estimator, whose planar light replaces the sun). Default 0
     /// (not measured on renders).
-    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    #[arg(long, value_name = "F")]
     sun_guiding: Option<String>,
     #[command(flatten)]
     paper: PaperArgs,
 }
 
-const SCENES: &str = "rainbow, fogbow, cloud";
+/// `--scene`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SceneArg {
+    /// A rain curtain of 0.5 mm drops.
+    Rainbow,
+    /// A fog bank of 15 µm drops.
+    Fogbow,
+    /// A cumulus of 10 µm drops lit from the side.
+    Cloud,
+}
+
+impl std::fmt::Display for SceneArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&value_name(*self))
+    }
+}
 
 fn style(template: &str) -> ProgressStyle {
     ProgressStyle::with_template(template)
@@ -149,7 +148,7 @@ fn output_path(flag: &str, path: &Path) -> Result<(), CliError> {
 
 /// What was asked, validated, before the scene is built.
 struct Plan {
-    scene: String,
+    scene: SceneArg,
     paper: bool,
     path: Option<PathTracer>,
     march_step: Option<f64>,
@@ -166,24 +165,11 @@ struct Plan {
 }
 
 fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
-    let scene = a.scene.as_str();
-    if !matches!(scene, "rainbow" | "fogbow" | "cloud") {
-        return Err(CliError::flag(
-            "--scene",
-            format!("unknown '{scene}'; valid: {SCENES}"),
-        ));
-    }
-    let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
-    let path = match a.integrator.as_str() {
-        "single" => None,
-        "path" if paper => Some(a.paper.tracer()?),
-        "path" => Some(PathTracer::default()),
-        o => {
-            return Err(CliError::flag(
-                "--integrator",
-                format!("unknown '{o}'; valid: single, path"),
-            ));
-        }
+    let scene = a.scene;
+    let paper = a.estimator == Estimator::Paper;
+    let path = match a.integrator {
+        IntegratorArg::Single => None,
+        IntegratorArg::Path => Some(a.paper.tracer_for(a.estimator)?),
     };
     let mut path = path;
     if let Some(f) = &a.sun_guiding {
@@ -197,18 +183,12 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
             }
             Some(t) => t.sun_guiding = eps,
             None => {
-                return Err(CliError::flag(
-                    "--sun-guiding",
-                    "guides the path integrator's directions; single scattering has none to guide",
-                ));
+                return Err(super::args::no_guiding_in_single());
             }
         }
     }
-    let march_step = a
-        .march_step
-        .as_deref()
-        .map(|s| number_in("--march-step", s, Range::open_closed(0.0, 1e6)))
-        .transpose()?;
+    let march_step =
+        optional_number_in("--march-step", &a.march_step, Range::open_closed(0.0, 1e6))?;
     if march_step.is_some() && path.is_some() {
         return Err(CliError::flag(
             "--march-step",
@@ -222,14 +202,10 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
     let seed = a.seed.get()?;
     let threads = a
         .threads
-        .as_deref()
+        .as_ref()
         .map(|s| whole("--threads", s, Range::closed(1.0, 1024.0)).map(|t| t as usize))
         .transpose()?;
-    let exposure = a
-        .exposure
-        .as_deref()
-        .map(|s| number_in("--exposure", s, Range::open_closed(0.0, 1e300)))
-        .transpose()?;
+    let exposure = optional_number_in("--exposure", &a.exposure, Range::open_closed(0.0, 1e300))?;
     let spectrum = TableSettings {
         wavelengths_nm: list("--wavelengths-nm", &a.wavelengths_nm, VISIBLE_NM)?,
         tolerance: a.tolerance.get()?,
@@ -265,7 +241,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         }
     }
     let grid = match &a.grid {
-        Some(_) if scene != "cloud" => {
+        Some(_) if scene != SceneArg::Cloud => {
             return Err(CliError::flag(
                 "--grid",
                 "a density grid is for --scene cloud",
@@ -281,7 +257,7 @@ fn plan(a: &RenderArgs) -> Result<Plan, CliError> {
         .transpose()?;
     Ok(Plan {
         table,
-        scene: scene.into(),
+        scene,
         paper,
         path,
         march_step,
@@ -310,8 +286,8 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
     let done = || bar.inc(1);
     let spectrum = p.spectrum.clone();
     let peak = |default: Option<f64>| p.forward_peak_deg.unwrap_or(default);
-    let scene = match p.scene.as_str() {
-        "rainbow" => {
+    let scene = match p.scene {
+        SceneArg::Rainbow => {
             let mut s = RainbowScene {
                 spectrum,
                 ..RainbowScene::default()
@@ -322,7 +298,7 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 None => s.build(&done),
             }
         }
-        "fogbow" => {
+        SceneArg::Fogbow => {
             let mut s = FogbowScene {
                 spectrum,
                 ..FogbowScene::default()
@@ -333,7 +309,7 @@ fn build_scene(p: &Plan) -> Result<RenderScene, CliError> {
                 None => s.build(&done),
             }
         }
-        _ => {
+        SceneArg::Cloud => {
             let mut s = CloudScene {
                 spectrum,
                 grid: p.grid.clone(),

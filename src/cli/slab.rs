@@ -9,12 +9,15 @@ use droplet::error::Range;
 use droplet::sampling::phase_sampler::PhaseSampler;
 use droplet::volume::Phase;
 use droplet::volume::estimate::VOV_LIMIT;
-use droplet::volume::path::{PathTracer, SUN_GUIDING};
+use droplet::volume::path::SUN_GUIDING;
 use droplet::volume::single_scatter::SingleScatter;
 use droplet::volume::slab::{Illumination, Integrator, MU, SlabSpec};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::args::{CliError, PaperArgs, SeedArg, number_in, read_table, whole};
+use super::args::{
+    CliError, Estimator, IntegratorArg, JsonArg, PaperArgs, SeedArg, json_line, number_in,
+    optional_number_in, read_table, value_name, whole,
+};
 
 /// The sun guiding of a table phase under the sun when `--sun-guiding` is not given. On the
 /// 500 µm rain slab (τ = 2, ω = 1, μ₀ = 0.5, μ = 0.9, 4·10⁵ paths each side) ε = 0.05 / 0.1
@@ -24,89 +27,88 @@ use super::args::{CliError, PaperArgs, SeedArg, number_in, read_table, whole};
 /// gone: a full run (other streams) read up ± 3.5 % with VOV 0.25, down ± 0.70 %.
 const DEFAULT_SUN_GUIDING: f64 = 0.05;
 
+/// `--truncate-deg`: a forward peak's half-angle, degrees.
+const TRUNCATE_DEG: Range = Range::open_closed(0.0, 10.0);
+
+/// `--light` of `droplet slab`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum LightArg {
+    /// The collimated sun, E⊥ = 1 at μ₀.
+    Sun,
+    /// The paper's diffuse planar light above, radiance 1/π.
+    Planar,
+}
+
+/// `--only` of `droplet slab`: the side whose radiance alone is estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SideArg {
+    /// The top.
+    Up,
+    /// The bottom.
+    Down,
+}
+
 /// The flags of `droplet slab` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct SlabArgs {
     /// Single-scattering albedo ω, 0..1.
-    #[arg(long, allow_hyphen_values = true, value_name = "A")]
+    #[arg(long, value_name = "A")]
     albedo: String,
     /// Optical thickness τ ≥ 0, or `inf` for a semi-infinite medium.
-    #[arg(long, allow_hyphen_values = true, value_name = "T")]
+    #[arg(long, value_name = "T")]
     optical_depth: String,
     /// isotropic, hg:G (Henyey–Greenstein, −1 < G < 1) or table:FILE@NM (the column of a
     /// droplet table at NM nm).
     #[arg(long, default_value = "isotropic", value_name = "PHASE")]
     phase: String,
     /// Cosine of the sun's zenith angle, 0 < μ₀ ≤ 1.
-    #[arg(
-        long,
-        default_value = "1",
-        allow_hyphen_values = true,
-        value_name = "M"
-    )]
+    #[arg(long, default_value = "1", value_name = "M")]
     mu0: String,
     /// Cosine of the viewing zenith angle, 0 < μ ≤ 1 (same value up and down).
-    #[arg(
-        long,
-        default_value = "0.5",
-        allow_hyphen_values = true,
-        value_name = "V"
-    )]
+    #[arg(long, default_value = "0.5", value_name = "V")]
     view_mu: String,
     /// Relative azimuth of the outgoing light from the sun's azimuth of travel, degrees
     /// (180 with μ = μ₀ is backscatter).
-    #[arg(
-        long,
-        default_value = "0",
-        allow_hyphen_values = true,
-        value_name = "DEG"
-    )]
+    #[arg(long, default_value = "0", value_name = "DEG")]
     azimuth_deg: String,
-    /// sun (collimated, E⊥ = 1 at μ₀) or planar (the paper's diffuse planar light above,
-    /// radiance 1/π: unit irradiance on the top).
-    #[arg(long, default_value = "sun", value_name = "LIGHT")]
-    light: String,
-    /// single (once-scattered light only) or path (all orders).
-    #[arg(long, default_value = "path", value_name = "I")]
-    integrator: String,
+    /// The light: the sun, or the paper's planar light (unit irradiance on the top).
+    #[arg(long, value_enum, default_value = "sun", value_name = "LIGHT")]
+    light: LightArg,
+    /// The integrator: once-scattered light only, or all orders.
+    #[arg(long, value_enum, default_value = "path", value_name = "I")]
+    integrator: IntegratorArg,
     /// unbiased, or paper (its options: --max-path, --paper-weighting, --light-bias; only
     /// paths reaching the light count, no next-event estimation, no Russian roulette).
-    #[arg(long, default_value = "unbiased", value_name = "E")]
-    estimator: String,
+    #[arg(long, value_enum, default_value = "unbiased", value_name = "E")]
+    estimator: Estimator,
     #[command(flatten)]
     paper: PaperArgs,
     /// Single scattering by the paper's ray marching with this step (optical depths);
     /// default: unbiased free-flight sampling.
-    #[arg(long, allow_hyphen_values = true, value_name = "STEP")]
+    #[arg(long, value_name = "STEP")]
     march_step: Option<String>,
     /// Truncate a table phase function's forward diffraction peak inside this angle,
     /// degrees (light deflected less counts as unscattered; the slab keeps its geometric
     /// thickness): tames the heavy tail the peak gives next-event estimation.
-    #[arg(long, allow_hyphen_values = true, value_name = "DEG")]
+    #[arg(long, value_name = "DEG")]
     truncate_deg: Option<String>,
     /// Sun-guided sampling: the probability 0 ≤ F < 1 of drawing a camera path's next
     /// direction from the phase function's forward peak re-centred on the sun (unbiased for
     /// any F; needs the sun and the path integrator). Default: 0.05 for a table phase under
     /// the sun, 0 otherwise.
-    #[arg(long, allow_hyphen_values = true, value_name = "F")]
+    #[arg(long, value_name = "F")]
     sun_guiding: Option<String>,
     /// Estimate only the radiance leaving `up` (the top) or `down` (the bottom), one camera
     /// path per sample and nothing else: for timing the estimator.
-    #[arg(long, value_name = "SIDE")]
-    only: Option<String>,
+    #[arg(long, value_enum, value_name = "SIDE")]
+    only: Option<SideArg>,
     /// Samples (each one photon in, one camera path up and one down).
-    #[arg(
-        long,
-        default_value = "100000",
-        allow_hyphen_values = true,
-        value_name = "N"
-    )]
+    #[arg(long, default_value = "100000", value_name = "N")]
     samples: String,
     #[command(flatten)]
     seed: SeedArg,
-    /// Print one JSON object.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
 #[derive(serde::Serialize)]
@@ -174,33 +176,19 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
     )?;
     let samples = whole("--samples", &a.samples, Range::closed(2.0, 1e12))?;
     let seed = a.seed.get()?;
-    let illumination = match a.light.as_str() {
-        "sun" => Illumination::Collimated,
-        "planar" => Illumination::Diffuse,
-        o => {
-            return Err(CliError::flag(
-                "--light",
-                format!("unknown '{o}'; valid: sun, planar"),
-            ));
-        }
+    let illumination = match a.light {
+        LightArg::Sun => Illumination::Collimated,
+        LightArg::Planar => Illumination::Diffuse,
     };
-    let paper = super::args::estimator(&a.estimator)? == super::args::Estimator::Paper;
-    let integrator = match a.integrator.as_str() {
-        "single" => Integrator::Single(match &a.march_step {
+    let integrator = match a.integrator {
+        IntegratorArg::Single => Integrator::Single(match &a.march_step {
             Some(s) => SingleScatter::Marching {
                 step: number_in("--march-step", s, Range::open_closed(0.0, f64::MAX))?,
                 jitter: true,
             },
             None => SingleScatter::FreeFlight,
         }),
-        "path" if paper => Integrator::Path(a.paper.tracer()?),
-        "path" => Integrator::Path(PathTracer::default()),
-        o => {
-            return Err(CliError::flag(
-                "--integrator",
-                format!("unknown '{o}'; valid: single, path"),
-            ));
-        }
+        IntegratorArg::Path => Integrator::Path(a.paper.tracer_for(a.estimator)?),
     };
     let phase = parse_phase(&a.phase)?;
     let mut integrator = integrator;
@@ -215,16 +203,9 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             None => 0.0,
         };
     } else if a.sun_guiding.is_some() {
-        return Err(CliError::flag(
-            "--sun-guiding",
-            "guides the path integrator's directions; single scattering has none to guide",
-        ));
+        return Err(super::args::no_guiding_in_single());
     }
-    let truncate = a
-        .truncate_deg
-        .as_deref()
-        .map(|s| number_in("--truncate-deg", s, Range::open_closed(0.0, 10.0)))
-        .transpose()?;
+    let truncate = optional_number_in("--truncate-deg", &a.truncate_deg, TRUNCATE_DEG)?;
     let spec = SlabSpec {
         albedo,
         optical_depth,
@@ -246,7 +227,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             ],
         )
     })?;
-    if paper && illumination == Illumination::Collimated {
+    if a.estimator == Estimator::Paper && illumination == Illumination::Collimated {
         eprintln!(
             "note: the paper's estimator counts only paths that reach the light; a collimated sun \
              cannot be reached, so its radiances are 0 (use --light planar)"
@@ -267,17 +248,8 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         let d = done.fetch_add(n, Ordering::Relaxed) + n;
         bar.set_position(d);
     };
-    if let Some(side) = &a.only {
-        let up = match side.as_str() {
-            "up" => true,
-            "down" => false,
-            o => {
-                return Err(CliError::flag(
-                    "--only",
-                    format!("unknown '{o}'; valid: up, down"),
-                ));
-            }
-        };
+    if let Some(side) = a.only {
+        let up = side == SideArg::Up;
         let e = spec
             .radiance_only(up, truncate.map(f64::to_radians), &progress)
             .map_err(|e| {
@@ -296,7 +268,7 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
             "phase": phase.name(),
         });
         vov_warning(&[(key, e.vov[0])]);
-        return Ok(if a.json {
+        return Ok(if a.json.on() {
             v.to_string() + "\n"
         } else {
             format!(
@@ -326,9 +298,9 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         vov: r.vov,
         samples,
         seconds,
-        integrator: a.integrator.clone(),
-        estimator: a.estimator.clone(),
-        light: a.light.clone(),
+        integrator: value_name(a.integrator),
+        estimator: value_name(a.estimator),
+        light: value_name(a.light),
         phase: phase.name(),
     };
     let v = &r.vov;
@@ -339,18 +311,16 @@ pub fn run(a: &SlabArgs) -> Result<String, CliError> {
         ("radiance_up", v.radiance_up),
         ("radiance_down", v.radiance_down),
     ]);
-    if a.json {
-        return serde_json::to_string(&out)
-            .map(|s| s + "\n")
-            .map_err(|e| CliError::flag("--json", e));
+    if a.json.on() {
+        return json_line(&out);
     }
     let e = &r.stderr;
     let mut s = format!(
         "slab: ω = {albedo}, τ = {optical_depth}, phase {}, μ₀ = {mu0}, μ = {view_mu}, φ = {azimuth_deg}°, {} light, {} integrator, {} estimator\n",
         phase.name(),
-        a.light,
-        a.integrator,
-        a.estimator
+        value_name(a.light),
+        value_name(a.integrator),
+        value_name(a.estimator)
     );
     let rows = [
         ("reflectance R", r.reflectance, e.reflectance),
