@@ -1,10 +1,11 @@
 //! Fraunhofer diffraction by a disc of the drop's cross-section: the forward peak that ray
 //! optics adds to its orders (Bohren & Huffman 1983, §4.4; van de Hulst 1957, §8.3), with
-//! J₀, J₁ from Amos' algorithm (complex-bessel) and their Hankel asymptotics beyond it.
+//! J₀, J₁ from [`special::bessel`](crate::special::bessel) (series, Taylor nodes and Hankel's
+//! expansion; valid for every real argument).
 
 use std::f64::consts::PI;
 
-use num_complex::Complex64;
+use crate::special::bessel::{bessel_j01, j1_over_z};
 
 /// Fraunhofer diffraction by the projected disc, per polarisation, in |S|²/x² units:
 ///
@@ -38,43 +39,6 @@ pub fn diffraction_encircled_energy(x: f64, theta_rad: f64) -> f64 {
     let v = x.abs() * theta_rad.abs();
     let (j0, j1) = bessel_j01(v);
     PI * (1.0 - j0 * j0 - j1 * j1)
-}
-
-/// J₁(v)/v, with the series near 0, Amos' J₁ (complex-bessel) in the middle, and the
-/// Hankel asymptotic form where Amos gives up (v ≳ 10⁹).
-fn j1_over_z(v: f64) -> f64 {
-    if v.is_nan() {
-        return f64::NAN;
-    }
-    if v < 1e-4 {
-        let v2 = v * v;
-        return 0.5 * (1.0 - v2 / 8.0 * (1.0 - v2 / 24.0));
-    }
-    bessel_j01(v).1 / v
-}
-
-/// (J₀(v), J₁(v)) for v ≥ 0.
-fn bessel_j01(v: f64) -> (f64, f64) {
-    if v.is_nan() {
-        return (f64::NAN, f64::NAN);
-    }
-    if v == 0.0 {
-        return (1.0, 0.0);
-    }
-    if v.is_infinite() {
-        return (0.0, 0.0);
-    }
-    let z = Complex64::new(v, 0.0);
-    let j0 = complex_bessel::besselj(0.0, z).map(|c| c.re);
-    let j1 = complex_bessel::besselj(1.0, z).map(|c| c.re);
-    match (j0, j1) {
-        (Ok(a), Ok(b)) if a.is_finite() && b.is_finite() => (a, b),
-        _ => {
-            // Leading Hankel asymptotics, relative error O(1/v) < 1e-9 where Amos fails.
-            let amp = (2.0 / (PI * v)).sqrt();
-            (amp * (v - 0.25 * PI).cos(), amp * (v - 0.75 * PI).cos())
-        }
-    }
 }
 
 /// The Fraunhofer pattern's mean cosine, 1 − ⟨θ²⟩/2 with ⟨θ²⟩ integrated to θ = π:

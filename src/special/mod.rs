@@ -9,8 +9,10 @@
 //!   continued fraction, Ei through its series (A&S 5.1.10) and its asymptotic expansion
 //!   (A&S 5.1.51).
 //! * [`airy`]: Ai(z) for real z, fast, for Airy's rainbow theory.
+//! * [`bessel`]: J₀(v) and J₁(v) for real v, fast, for Fraunhofer diffraction.
 
 pub mod airy;
+pub mod bessel;
 
 use statrs::function::erf::erfc;
 use statrs::function::gamma::{checked_gamma_lr, checked_gamma_ur};
