@@ -478,7 +478,103 @@ fn phase_json_has_the_documented_shape() {
         "7",
         "--json",
     ]);
-    assert_eq!(v, again);
+    // Everything but the wall time.
+    let strip = |mut v: serde_json::Value| {
+        v.as_object_mut().unwrap().remove("seconds");
+        v
+    };
+    assert!(again["seconds"].as_f64().unwrap() >= 0.0);
+    assert_eq!(strip(v), strip(again));
+}
+
+/// `phase --distribution` averages over sizes as the library does, and says how long the
+/// model took; ray-mc (one drop per run) and bad radii are refused naming the flag.
+#[test]
+fn phase_averages_over_a_size_distribution() {
+    use droplet::scatter::distribution::{RadiusRule, SizeDistribution, size_average_with_rule};
+    use droplet::scatter::geometric::{Geometric, GeometricTerms};
+    let v = json(&[
+        "phase",
+        "--model",
+        "geometric",
+        "--orders",
+        "3",
+        "--radius-um",
+        "200",
+        "--distribution",
+        "lognormal:0.1",
+        "--radii",
+        "6",
+        "--wavelengths-nm",
+        "550",
+        "--angles-deg",
+        "120:150:5",
+        "--json",
+    ]);
+    assert_eq!(v["distribution"], "lognormal:0.1");
+    assert_eq!(v["radii"], 6);
+    assert!(v["seconds"].as_f64().unwrap() >= 0.0);
+    let m = droplet::water::Water::new(droplet::water::IndexModel::Iapws, 20.0)
+        .unwrap()
+        .index(550.0)
+        .unwrap();
+    let theta: Vec<f64> = (0..7)
+        .map(|i| (120.0 + 5.0 * i as f64).to_radians())
+        .collect();
+    let want = size_average_with_rule(
+        &Geometric::new(3, GeometricTerms::ALL).unwrap(),
+        &SizeDistribution::parse("lognormal:0.1", 200.0).unwrap(),
+        550.0,
+        m,
+        &theta,
+        6,
+        RadiusRule::Gauss,
+    )
+    .unwrap();
+    let got: Vec<f64> = v["rows"][0]["phase_per_sr"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // JSON prints shortest round-trip decimals: the same f64s.
+    assert_eq!(got, want.phase_per_sr.unwrap());
+    for (extra, needle) in [
+        (
+            &["--model", "ray-mc", "--distribution", "lognormal:0.1"][..],
+            "--distribution",
+        ),
+        (
+            &[
+                "--model",
+                "mie",
+                "--distribution",
+                "lognormal:0.1",
+                "--radii",
+                "0",
+            ][..],
+            "--radii",
+        ),
+        (
+            &["--model", "mie", "--distribution", "bogus:1"][..],
+            "--distribution",
+        ),
+    ] {
+        let mut args = vec![
+            "phase",
+            "--radius-um",
+            "100",
+            "--wavelengths-nm",
+            "550",
+            "--angles-deg",
+            "10",
+        ];
+        args.extend_from_slice(extra);
+        let out = droplet(&args);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: '{err}'");
+    }
 }
 
 #[test]

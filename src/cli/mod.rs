@@ -73,6 +73,10 @@ enum Command {
     /// per a² for each polarisation; the phase function is p = (perp + par)/(2π Q_sca) in 1/sr.
     /// Water's index (IAPWS, --temperature-c) is used unless --index gives one m = n + ik
     /// (k >= 0 absorbs) for every wavelength. Angles are scattering angles in degrees.
+    /// --distribution averages over drop sizes as `droplet table` does (perp and par become
+    /// ⟨dσ/dΩ⟩ over the mean a²); --json also reports `seconds`, the model evaluation alone.
+    /// The ray models find their ray branches once per wavelength for all radii, so a
+    /// distribution costs them little more than one drop; --orders 3 is what a bow needs.
     ///
     /// Example: droplet phase --model airy --radius-um 500 --wavelengths-nm 450,550,650 --angles-deg 136:142:0.1
     Phase(phase::PhaseArgs),

@@ -1,47 +1,52 @@
 //! `droplet phase`: one model's per-polarisation intensities and phase function per wavelength.
 
+use std::time::Instant;
+
 use clap::Args;
 use droplet::error::Range;
+use droplet::scatter::distribution::{RadiusRule, SizeDistribution, size_average_with_rule};
 use droplet::scatter::mie;
 use droplet::scatter::model::{Droplet, ModelSpec, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
-use droplet::water::{IndexModel, Water};
-use num_complex::Complex64;
 use rayon::prelude::*;
 
 use super::args::{
-    CliError, ModelArgs, index, json_line, list, radius_um, table, temperature_c, wavelengths_nm,
+    CliError, IndexArgs, JsonArg, ModelArgs, json_line, list, radius_um, table, wavelengths_nm,
+    whole,
 };
+use super::table::RuleArg;
 
 /// The flags of `droplet phase` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct PhaseArgs {
     #[command(flatten)]
     model: ModelArgs,
-    /// Drop radius in µm.
-    #[arg(long, allow_hyphen_values = true, value_name = "R")]
+    /// Drop radius in µm (the mean for normal, the median for lognormal).
+    #[arg(long, value_name = "R")]
     radius_um: String,
+    /// Size distribution, as for `droplet table`: mono, normal:SPREAD, lognormal:SPREAD
+    /// (SPREAD relative, 0.1 = 10 %, around --radius-um), gamma:MU,LAMBDA or
+    /// marshall-palmer:RATE. perp and par are then ⟨dσ/dΩ⟩ per polarisation over the mean
+    /// a² of the drops, and the phase function ⟨dσ/dΩ⟩/⟨C_sca⟩.
+    #[arg(long, default_value = "mono", value_name = "DIST")]
+    distribution: String,
+    /// Radii averaged for a distribution (ignored for mono), as for `droplet table`.
+    #[arg(long, default_value = "16", value_name = "N")]
+    radii: String,
+    /// Where the radii sit (default: equal-area for mie, gauss for the others).
+    #[arg(long, value_enum, value_name = "RULE")]
+    radius_rule: Option<RuleArg>,
     /// Vacuum wavelengths in nm: a list `450,550,650` or a range `380:780:10` (ends included).
-    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
+    #[arg(long, value_name = "LIST")]
     wavelengths_nm: String,
     /// Scattering angles in degrees, 0 = forward: a list or a range `0:180:0.1`. For ray-mc,
     /// the buckets whose centres lie between the smallest and largest angle are printed.
-    #[arg(long, allow_hyphen_values = true, value_name = "LIST")]
+    #[arg(long, value_name = "LIST")]
     angles_deg: String,
-    /// Relative index n+ki at every wavelength, overriding water's (k >= 0 absorbs).
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        value_name = "N+Ki",
-        conflicts_with = "temperature_c"
-    )]
-    index: Option<String>,
-    /// Water temperature in °C, for water's index (IAPWS, 0–100).
-    #[arg(long, allow_hyphen_values = true, value_name = "T")]
-    temperature_c: Option<String>,
-    /// Print one JSON object instead of tables.
-    #[arg(long)]
-    json: bool,
+    #[command(flatten)]
+    index: IndexArgs,
+    #[command(flatten)]
+    json: JsonArg,
 }
 
 const FLAGS: &[(&str, &str)] = &[
@@ -77,7 +82,19 @@ struct Row {
 struct Output {
     model: String,
     radius_um: f64,
+    distribution: String,
+    /// Radii averaged (1 for mono).
+    radii: usize,
+    /// Wall time of the model evaluation alone, all wavelengths (no parsing, no output), s.
+    seconds: f64,
     rows: Vec<Row>,
+}
+
+/// A size distribution with its radii and their rule.
+struct Sizes {
+    distribution: SizeDistribution,
+    radii: usize,
+    rule: RadiusRule,
 }
 
 enum Model {
@@ -97,8 +114,49 @@ fn model(a: &PhaseArgs) -> Result<Model, CliError> {
     })
 }
 
-fn row(model: &Model, drop: &Droplet, angles: &[f64]) -> Result<Row, CliError> {
+/// The size-averaged row: perp and par as ⟨dσ/dΩ⟩ over ⟨a²⟩, the phase function
+/// ⟨dσ/dΩ⟩/⟨C_sca⟩.
+fn averaged_row(
+    m: &dyn ScatteringModel,
+    sizes: &Sizes,
+    drop: &Droplet,
+    angles: &[f64],
+) -> Result<Row, CliError> {
+    let theta: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
+    let avg = size_average_with_rule(
+        m,
+        &sizes.distribution,
+        drop.wavelength_nm(),
+        drop.m(),
+        &theta,
+        sizes.radii,
+        sizes.rule,
+    )
+    .map_err(lib)?;
+    let mean_a2 = avg.geometric_um2 / std::f64::consts::PI;
+    Ok(Row {
+        wavelength_nm: drop.wavelength_nm(),
+        x: drop.x(),
+        angles_deg: angles.to_vec(),
+        perp: avg.perp_um2_per_sr.iter().map(|v| v / mean_a2).collect(),
+        par: avg.par_um2_per_sr.iter().map(|v| v / mean_a2).collect(),
+        phase_per_sr: avg
+            .phase_per_sr
+            .unwrap_or_else(|| vec![f64::NAN; angles.len()]),
+        stderr_per_sr: None,
+    })
+}
+
+fn row(
+    model: &Model,
+    sizes: Option<&Sizes>,
+    drop: &Droplet,
+    angles: &[f64],
+) -> Result<Row, CliError> {
     let x = drop.x();
+    if let (Model::Analytic(m), Some(sizes)) = (model, sizes) {
+        return averaged_row(m.as_ref(), sizes, drop, angles);
+    }
     match model {
         Model::Analytic(m) => {
             let theta: Vec<f64> = angles.iter().map(|d| d.to_radians()).collect();
@@ -179,29 +237,11 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
     let radius = radius_um(&a.radius_um)?;
     let wl = wavelengths_nm(&a.wavelengths_nm)?;
     let angles = list("--angles-deg", &a.angles_deg, Range::closed(0.0, 180.0))?;
-    let given: Option<Complex64> = a
-        .index
-        .as_deref()
-        .map(|s| index("--index", s))
-        .transpose()?;
-    let water = match given {
-        Some(_) => None,
-        None => {
-            let t = match &a.temperature_c {
-                Some(s) => temperature_c(s)?,
-                None => 20.0,
-            };
-            Some(Water::new(IndexModel::Iapws, t).map_err(lib)?)
-        }
-    };
+    let source = a.index.spec()?.source().map_err(lib)?;
     let drops = wl
         .iter()
         .map(|&w| {
-            let m = match (&given, &water) {
-                (Some(m), _) => *m,
-                (None, Some(water)) => water.index(w).map_err(lib)?,
-                (None, None) => unreachable!("either an index or water"),
-            };
+            let m = source.index(w).map_err(lib)?;
             let drop = Droplet::new(radius, w, m).map_err(lib)?;
             if !mie::SIZE_PARAMETER.contains(drop.x()) {
                 return Err(CliError::flag(
@@ -216,10 +256,42 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
             Ok(drop)
         })
         .collect::<Result<Vec<_>, CliError>>()?;
+    let distribution = SizeDistribution::parse(&a.distribution, radius)
+        .map_err(|e| CliError::flag("--distribution", e))?;
+    let radii = whole("--radii", &a.radii, Range::closed(1.0, 1e5))? as usize;
+    let sizes = match distribution {
+        SizeDistribution::Mono { .. } => None,
+        _ => {
+            if let Model::RayMc(_) = model_spec {
+                return Err(CliError::flag(
+                    "--distribution",
+                    "ray-mc shoots rays at one drop; average it over sizes with droplet table",
+                ));
+            }
+            let smooth = a.model.spec(1800)?.smooth_in_radius();
+            let rule = match a.radius_rule {
+                Some(RuleArg::Gauss) => RadiusRule::Gauss,
+                Some(RuleArg::EqualArea) => RadiusRule::EqualArea,
+                None if smooth => RadiusRule::Gauss,
+                None => RadiusRule::EqualArea,
+            };
+            // Check the radii once, naming the flag.
+            distribution
+                .quadrature(radii)
+                .map_err(|e| CliError::flag("--radii", e))?;
+            Some(Sizes {
+                distribution,
+                radii,
+                rule,
+            })
+        }
+    };
+    let start = Instant::now();
     let rows = drops
         .par_iter()
-        .map(|d| row(&model_spec, d, &angles))
+        .map(|d| row(&model_spec, sizes.as_ref(), d, &angles))
         .collect::<Result<Vec<_>, CliError>>()?;
+    let seconds = start.elapsed().as_secs_f64();
     let name = match &model_spec {
         Model::Analytic(m) => m.name(),
         Model::RayMc(_) => "ray-mc".to_string(),
@@ -227,15 +299,25 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
     let out = Output {
         model: name,
         radius_um: radius,
+        distribution: distribution.name(),
+        radii: sizes.as_ref().map_or(1, |s| s.radii),
+        seconds,
         rows,
     };
-    if a.json {
+    if a.json.on() {
         return json_line(&out);
     }
-    let mut text = format!(
-        "model {}, radius {} µm; perp = |S1|²/x², par = |S2|²/x² (dσ/dΩ per a²), phase in 1/sr\n",
-        out.model, out.radius_um
-    );
+    let mut text = if sizes.is_some() {
+        format!(
+            "model {}, {} around {} µm, {} radii; perp, par = ⟨dσ/dΩ⟩ per ⟨a²⟩, phase = ⟨dσ/dΩ⟩/⟨C_sca⟩ in 1/sr\n",
+            out.model, out.distribution, out.radius_um, out.radii
+        )
+    } else {
+        format!(
+            "model {}, radius {} µm; perp = |S1|²/x², par = |S2|²/x² (dσ/dΩ per a²), phase in 1/sr\n",
+            out.model, out.radius_um
+        )
+    };
     for r in &out.rows {
         text += &format!("\nλ = {} nm, x = {:.3}\n", r.wavelength_nm, r.x);
         let body: Vec<Vec<String>> = (0..r.angles_deg.len())
