@@ -267,7 +267,7 @@ impl Geometric {
 
     /// Whether order p is averaged over its caustic window at Θ (see
     /// [`Self::caustic_window_rad`]), given that window's width and the order's rainbow angle.
-    fn in_window(theta_rad: f64, w: f64, rainbow: Option<f64>) -> bool {
+    pub(super) fn in_window(theta_rad: f64, w: f64, rainbow: Option<f64>) -> bool {
         rainbow.is_some_and(|tr| (theta_rad - tr).abs() < w) || theta_rad < w || theta_rad > PI - w
     }
 

@@ -6,8 +6,10 @@ use std::f64::consts::PI;
 use num_complex::Complex64;
 use rayon::prelude::*;
 
-use super::rays::{Fresnel, Optics, rainbow_angle_rad};
-use super::{Geometric, GeometricTerms, check_drop, diffraction_amplitude, efficiencies_common};
+use super::rays::{Fresnel, Optics, RayPoint, rainbow_angle_rad};
+use super::{
+    Geometric, GeometricTerms, ascending, check_drop, diffraction_amplitude, efficiencies_common,
+};
 use crate::error::{Range, Result};
 use crate::scatter::model::{
     Droplet, Intensities, ModelEfficiencies, ScatteringModel, check_angles,
@@ -122,6 +124,32 @@ impl GeometricInterference {
     }
 }
 
+/// The amplitude (S₁, S₂)/x of one branch at `r` of order `o.p`, reaching an angle of sine
+/// `sin_theta` (the formula of [`GeometricInterference`]); zero where its spreading
+/// vanishes.
+fn branch_amplitude(o: &Optics, x: f64, r: &RayPoint, sin_theta: f64) -> (Complex64, Complex64) {
+    let p = o.p;
+    let den = sin_theta * r.dd.abs();
+    if den <= 0.0 {
+        return (Complex64::new(0.0, 0.0), Complex64::new(0.0, 0.0));
+    }
+    let div = (r.s * r.c / den).sqrt();
+    let fr = Fresnel::from_cosines(o.n, r.c, r.nct);
+    let ct = r.nct / o.n;
+    let pf = f64::from(p);
+    let amp_t = if p == 0 {
+        1.0
+    } else {
+        (-0.5 * o.kx4 * pf * ct).exp()
+    };
+    let phase = 2.0 * x * (pf * o.n * ct - r.c);
+    let nf = focal_lines(o, r.ti, r.dd);
+    // −i · (−i)^N = (−i)^{N+1}.
+    let quarter = Complex64::new(0.0, -1.0).powu(nf + 1);
+    let c = Complex64::from_polar(div * amp_t, phase) * quarter;
+    (c * fr.eps(p, true), c * fr.eps(p, false))
+}
+
 /// N = N_m + N_s focal lines crossed by the ray of order p at θᵢ (see
 /// [`GeometricInterference`]).
 fn focal_lines(o: &Optics, ti: f64, dd: f64) -> u32 {
@@ -159,9 +187,102 @@ impl ScatteringModel for GeometricInterference {
         "geometric-interference".into()
     }
 
+    /// One continuation sweep per order for the amplitudes away from caustics, the
+    /// window averages of [`Geometric::order_intensities`] near them: the values of the
+    /// per-angle evaluation (`intensities_per_angle`, the tests' oracle).
     fn intensities(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         check_angles(theta_rad)?;
         check_drop(drop)?;
+        let g = &self.geometric;
+        let x = drop.x();
+        let nt = theta_rad.len();
+        let orders: Vec<OrderPart> = (0..=g.max_order)
+            .into_par_iter()
+            .map(|p| self.order_part(drop, p, theta_rad))
+            .collect::<Result<_>>()?;
+        let mut perp = vec![0.0; nt];
+        let mut par = vec![0.0; nt];
+        for (j, &t) in theta_rad.iter().enumerate() {
+            let mut s1 = Complex64::new(0.0, 0.0);
+            let mut s2 = Complex64::new(0.0, 0.0);
+            let mut inc = (0.0, 0.0);
+            for o in &orders {
+                if o.windowed[j] {
+                    inc.0 += o.inc_perp[j];
+                    inc.1 += o.inc_par[j];
+                } else {
+                    s1 += o.s1[j];
+                    s2 += o.s2[j];
+                }
+            }
+            if g.diffraction {
+                let d = diffraction_amplitude(x, t) / x;
+                s1 += d;
+                s2 += d;
+            }
+            perp[j] = s1.norm_sqr() + inc.0;
+            par[j] = s2.norm_sqr() + inc.1;
+        }
+        Ok(Intensities { perp, par })
+    }
+
+    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
+        efficiencies_common(&self.geometric, drop)
+    }
+}
+
+/// One order's share of [`GeometricInterference`]'s intensities at every angle.
+struct OrderPart {
+    windowed: Vec<bool>,
+    s1: Vec<Complex64>,
+    s2: Vec<Complex64>,
+    inc_perp: Vec<f64>,
+    inc_par: Vec<f64>,
+}
+
+impl GeometricInterference {
+    /// Order p at every angle: its coherent amplitude by one sweep where no caustic window
+    /// holds the angle, its window-averaged intensity where one does.
+    fn order_part(&self, drop: &Droplet, p: u32, theta_rad: &[f64]) -> Result<OrderPart> {
+        let g = &self.geometric;
+        let o = g.optics(drop, p)?;
+        let w = g.caustic_window_rad(drop, p)?;
+        let rainbow = rainbow_angle_rad(o.n, p).ok();
+        let nt = theta_rad.len();
+        let windowed: Vec<bool> = theta_rad
+            .iter()
+            .map(|&t| Geometric::in_window(t, w, rainbow))
+            .collect();
+        let idx = ascending(theta_rad);
+        let points: Vec<usize> = idx.iter().copied().filter(|&j| !windowed[j]).collect();
+        let mut s1 = vec![Complex64::new(0.0, 0.0); nt];
+        let mut s2 = vec![Complex64::new(0.0, 0.0); nt];
+        let x = drop.x();
+        o.sweep(theta_rad, &points, |j, r| {
+            let (a, b) = branch_amplitude(&o, x, r, theta_rad[j].sin());
+            s1[j] += a;
+            s2[j] += b;
+        });
+        let (mut inc_perp, mut inc_par) = (vec![0.0; nt], vec![0.0; nt]);
+        if windowed.iter().any(|&b| b) {
+            let (a, b) = g.order_intensities(drop, p, theta_rad)?;
+            for j in (0..nt).filter(|&j| windowed[j]) {
+                inc_perp[j] = a[j];
+                inc_par[j] = b[j];
+            }
+        }
+        Ok(OrderPart {
+            windowed,
+            s1,
+            s2,
+            inc_perp,
+            inc_par,
+        })
+    }
+
+    /// The per-angle evaluation the sweep replaced: the oracle of the tests.
+    #[cfg(test)]
+    fn intensities_per_angle(&self, drop: &Droplet, theta_rad: &[f64]) -> Result<Intensities> {
         let g = &self.geometric;
         let x = drop.x();
         let vals: Result<Vec<(f64, f64)>> = theta_rad
@@ -193,8 +314,43 @@ impl ScatteringModel for GeometricInterference {
             .collect();
         Ok(Intensities::from_pairs(&vals?))
     }
+}
 
-    fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
-        efficiencies_common(&self.geometric, drop)
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The sweep against the per-angle evaluation: every angle of a 0.1° grid plus the
+    /// rainbow angle, shuffled, for three drops. The interference terms cancel to a small
+    /// fraction of each branch near dark fringes, so agreement is measured against the sum
+    /// of the branches' moduli squared (the scale each intensity is built from): 1e-9 of it.
+    #[test]
+    fn sweep_matches_the_per_angle_oracle() {
+        let mut theta: Vec<f64> = (0..=1800).map(|i| PI * i as f64 / 1800.0).collect();
+        theta.push(rainbow_angle_rad(1.333, 2).unwrap());
+        theta.sort_by_key(|t| ((t * 1e6) as u64).wrapping_mul(2654435761) % 1000003);
+        for (radius, m) in [
+            (10.0, Complex64::new(1.333, 0.0)),
+            (100.0, Complex64::new(1.333, 1e-5)),
+            (500.0, Complex64::new(1.3335, 2e-9)),
+        ] {
+            let drop = Droplet::new(radius, 550.0, m).unwrap();
+            let model = GeometricInterference::default();
+            let fast = model.intensities(&drop, &theta).unwrap();
+            let slow = model.intensities_per_angle(&drop, &theta).unwrap();
+            let scale = model.incoherent().intensities(&drop, &theta).unwrap();
+            for j in 0..theta.len() {
+                for (a, b, s) in [
+                    (fast.perp[j], slow.perp[j], scale.perp[j]),
+                    (fast.par[j], slow.par[j], scale.par[j]),
+                ] {
+                    assert!(
+                        (a - b).abs() <= 1e-9 * s.max(a.abs()),
+                        "a {radius} θ {}°: {a} against {b} (scale {s})",
+                        theta[j].to_degrees()
+                    );
+                }
+            }
+        }
     }
 }
