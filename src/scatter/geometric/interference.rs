@@ -339,7 +339,7 @@ mod tests {
             let fast = model.intensities(&drop, &theta).unwrap();
             let slow = model.intensities_per_angle(&drop, &theta).unwrap();
             let scale = model.incoherent().intensities(&drop, &theta).unwrap();
-            for j in 0..theta.len() {
+            for (j, t) in theta.iter().enumerate() {
                 for (a, b, s) in [
                     (fast.perp[j], slow.perp[j], scale.perp[j]),
                     (fast.par[j], slow.par[j], scale.par[j]),
@@ -347,7 +347,7 @@ mod tests {
                     assert!(
                         (a - b).abs() <= 1e-9 * s.max(a.abs()),
                         "a {radius} θ {}°: {a} against {b} (scale {s})",
-                        theta[j].to_degrees()
+                        t.to_degrees()
                     );
                 }
             }
