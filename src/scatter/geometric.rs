@@ -609,7 +609,11 @@ fn check_edges(edges: &[f64]) -> Result<()> {
 
 fn efficiencies_common(model: &Geometric, drop: &Droplet) -> Result<ModelEfficiencies> {
     check_drop(drop)?;
-    let m = model.moments(drop)?;
+    Ok(efficiencies_from(model, drop, &model.moments(drop)?))
+}
+
+/// The efficiencies of `drop` from its moments.
+fn efficiencies_from(model: &Geometric, drop: &Droplet, m: &moments::Moments) -> ModelEfficiencies {
     let (all, upto) = (m.all, m.upto);
     let q_geo = (upto.0 + upto.1) / (2.0 * PI);
     let q_abs = if model.absorption && drop.m().im > 0.0 {
@@ -631,12 +635,12 @@ fn efficiencies_common(model: &Geometric, drop: &Droplet) -> Result<ModelEfficie
     } else {
         None
     };
-    Ok(ModelEfficiencies {
+    ModelEfficiencies {
         q_ext: Some(q_sca + q_abs),
         q_sca: Some(q_sca),
         q_abs: Some(q_abs),
         g,
-    })
+    }
 }
 
 impl ScatteringModel for Geometric {

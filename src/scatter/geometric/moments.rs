@@ -43,16 +43,24 @@ fn gauss_legendre_16() -> &'static (Vec<f64>, Vec<f64>) {
 
 /// The moments of orders 0..=`max_order` of the drop `o` describes (its `p` is ignored).
 pub(super) fn moments(o: &Optics, max_order: u32) -> Moments {
+    moments_many(o.n, &[o.kx4], max_order)[0]
+}
+
+/// [`moments`] for drops of one index n that differ only in their chord absorption
+/// 4kx (one per entry of `kx4`): the nodes and their order-independent parts are shared,
+/// each drop's result is the one [`moments`] gives it alone, to the bit.
+pub(super) fn moments_many(n: f64, kx4: &[f64], max_order: u32) -> Vec<Moments> {
     let (x, w) = gauss_legendre_16();
-    let n = o.n;
-    let mut acc = [0.0f64; 6];
+    let mut acc = vec![[0.0f64; 6]; kx4.len()];
     let mut panel = |a: f64, b: f64| {
         let (c0, h) = (0.5 * (a + b), 0.5 * (b - a));
         for (xi, wi) in x.iter().zip(w) {
-            let ti = c0 + h * xi;
-            let v = integrand(n, o.kx4, max_order, ti);
-            for k in 0..6 {
-                acc[k] += wi * h * v[k];
+            let node = Node::at(n, c0 + h * xi);
+            for (acc, &k) in acc.iter_mut().zip(kx4) {
+                let v = node.integrand(k, max_order);
+                for i in 0..6 {
+                    acc[i] += wi * h * v[i];
+                }
             }
         }
     };
@@ -77,54 +85,77 @@ pub(super) fn moments(o: &Optics, max_order: u32) -> Moments {
     }
     piece(lo, FRAC_PI_2);
     let s = 2.0 * PI;
-    Moments {
-        all: (s * acc[0], s * acc[1]),
-        upto: (s * acc[2], s * acc[3]),
-        cosine: (s * acc[4], s * acc[5]),
-    }
+    acc.into_iter()
+        .map(|acc| Moments {
+            all: (s * acc[0], s * acc[1]),
+            upto: (s * acc[2], s * acc[3]),
+            cosine: (s * acc[4], s * acc[5]),
+        })
+        .collect()
 }
 
-/// [E_all⊥, E_all∥, E_P⊥, E_P∥, C_P⊥, C_P∥] integrands at θᵢ, without the 2π.
-fn integrand(n: f64, kx4: f64, max_order: u32, ti: f64) -> [f64; 6] {
-    let (s, c) = ti.sin_cos();
-    let c = c.max(0.0);
-    let nct = (n * n - s * s).max(0.0).sqrt();
-    let fr = Fresnel::from_cosines(n, c, nct);
-    let ct = nct / n;
-    let tau = kx4 * ct;
-    let t = (-tau).exp();
-    let sc = s * c;
-    // e^{iD_0} = e^{i(2θᵢ − π)} and the step e^{i(π − 2θₜ)}, sin θₜ = s/n.
-    let st = s / n;
-    let d0 = Complex64::new(s * s - c * c, -2.0 * s * c);
-    let step = Complex64::new(st * st - ct * ct, 2.0 * st * ct);
-    let mut out = [0.0; 6];
-    for (k, (r, omr)) in [(fr.r_perp, fr.t_perp), (fr.r_par, fr.t_par)]
-        .into_iter()
-        .enumerate()
-    {
-        let rr = r * r;
-        // 1 − RT = (1 − T) + T(1 − R), without cancellation.
-        let q = -(-tau).exp_m1() + t * omr;
-        let all = if q <= 0.0 {
-            1.0
-        } else {
-            rr + omr * omr * t / q
-        };
-        // Order 0, then ε_p² T^p for p = 1..=P with its phase.
-        let mut upto = rr;
-        let mut cosine = rr * d0.re;
-        let mut e = omr * omr * t;
-        let mut z = d0;
-        for _ in 1..=max_order {
-            z *= step;
-            upto += e;
-            cosine += e * z.re;
-            e *= rr * t;
+/// The order- and absorption-independent parts of the integrand at one node θᵢ.
+struct Node {
+    fr: Fresnel,
+    ct: f64,
+    sc: f64,
+    /// e^{iD_0} = e^{i(2θᵢ − π)}.
+    d0: Complex64,
+    /// e^{i(π − 2θₜ)}, the phase step from order p to p + 1.
+    step: Complex64,
+}
+
+impl Node {
+    fn at(n: f64, ti: f64) -> Self {
+        let (s, c) = ti.sin_cos();
+        let c = c.max(0.0);
+        let nct = (n * n - s * s).max(0.0).sqrt();
+        let ct = nct / n;
+        // sin θₜ = s/n.
+        let st = s / n;
+        Self {
+            fr: Fresnel::from_cosines(n, c, nct),
+            ct,
+            sc: s * c,
+            d0: Complex64::new(s * s - c * c, -2.0 * s * c),
+            step: Complex64::new(st * st - ct * ct, 2.0 * st * ct),
         }
-        out[k] = all * sc;
-        out[2 + k] = upto * sc;
-        out[4 + k] = cosine * sc;
     }
-    out
+
+    /// [E_all⊥, E_all∥, E_P⊥, E_P∥, C_P⊥, C_P∥] integrands, without the 2π, for chords of
+    /// absorption 4kx.
+    fn integrand(&self, kx4: f64, max_order: u32) -> [f64; 6] {
+        let (fr, sc, d0, step) = (self.fr, self.sc, self.d0, self.step);
+        let tau = kx4 * self.ct;
+        let t = (-tau).exp();
+        let mut out = [0.0; 6];
+        for (k, (r, omr)) in [(fr.r_perp, fr.t_perp), (fr.r_par, fr.t_par)]
+            .into_iter()
+            .enumerate()
+        {
+            let rr = r * r;
+            // 1 − RT = (1 − T) + T(1 − R), without cancellation.
+            let q = -(-tau).exp_m1() + t * omr;
+            let all = if q <= 0.0 {
+                1.0
+            } else {
+                rr + omr * omr * t / q
+            };
+            // Order 0, then ε_p² T^p for p = 1..=P with its phase.
+            let mut upto = rr;
+            let mut cosine = rr * d0.re;
+            let mut e = omr * omr * t;
+            let mut z = d0;
+            for _ in 1..=max_order {
+                z *= step;
+                upto += e;
+                cosine += e * z.re;
+                e *= rr * t;
+            }
+            out[k] = all * sc;
+            out[2 + k] = upto * sc;
+            out[4 + k] = cosine * sc;
+        }
+        out
+    }
 }

@@ -238,8 +238,16 @@ impl Geometric {
             }
         }
         if efficiencies {
-            for (drop, &wa2) in drops.drops.iter().zip(&drops.wa2) {
-                sum.add_efficiencies(wa2, &super::efficiencies_common(self, drop)?);
+            // One quadrature for every radius: they differ only in their chord absorption.
+            let optics: Vec<Optics> = drops
+                .drops
+                .iter()
+                .map(|d| self.optics(d, 0))
+                .collect::<Result<_>>()?;
+            let kx4: Vec<f64> = optics.iter().map(|o| o.kx4).collect();
+            let moments = super::moments::moments_many(optics[0].n, &kx4, self.max_order);
+            for ((drop, &wa2), m) in drops.drops.iter().zip(&drops.wa2).zip(&moments) {
+                sum.add_efficiencies(wa2, &super::efficiencies_from(self, drop, m));
             }
         }
         Ok(sum)
