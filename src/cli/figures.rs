@@ -68,6 +68,7 @@ fn angle_chart(
         x_range,
         y_range,
         log_y: true,
+        x_log10: None,
         series,
     }
     .write_png(&path, w, h)
@@ -199,6 +200,7 @@ fn model_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         x_range: (-1.0, 1.0),
         y_range: (1e-3, 1e3),
         log_y: true,
+        x_log10: None,
         series: vec![
             Series {
                 label: "ray-mc, 4e6 rays".into(),
@@ -390,6 +392,7 @@ fn radii_figure(dir: &Path, water: &Water) -> Result<PathBuf, CliError> {
         x_range: (2.0, 7.0),
         y_range: (1e-5, 1e-2),
         log_y: true,
+        x_log10: None,
         series,
     }
     .write_png(&path, 1000, 620)
@@ -448,6 +451,7 @@ fn variance_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
         x_range: (1.0, 6.0),
         y_range: (1e-7, 1e3),
         log_y: true,
+        x_log10: None,
         series,
     }
     .write_png(&path, 1100, 680)
@@ -525,6 +529,7 @@ fn volume_figures(dir: &Path) -> Result<Vec<PathBuf>, CliError> {
             x_range,
             y_range,
             log_y: false,
+            x_log10: None,
             series,
         }
         .render(1000, 460)

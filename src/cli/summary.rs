@@ -80,6 +80,7 @@ fn bows_figure(table: &DropletTable, path: &Path) -> Result<(), CliError> {
         x_range: (125.0, 145.0),
         y_range: (3e-4, 0.1),
         log_y: true,
+        x_log10: None,
         series,
     }
     .write_png(path, 1000, 560)

@@ -70,6 +70,9 @@ pub struct LineChart {
     pub y_range: (f64, f64),
     /// Logarithmic y axis.
     pub log_y: bool,
+    /// The x values are log10 of the quantity: ticks at the decades, labelled with the
+    /// quantity itself (0.01, 0.1, 1, ...) and `x_unit`, no minor lines between them.
+    pub x_log10: Option<&'static str>,
     /// The curves.
     pub series: Vec<Series>,
 }
@@ -144,14 +147,31 @@ impl LineChart {
                 format!("{}", (v * 1e6).round() / 1e6)
             }
         };
-        chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
+        let unit = self.x_log10.unwrap_or("");
+        let decade = |v: &f64| {
+            if (v - v.round()).abs() > 1e-9 {
+                return String::new();
+            }
+            let k = v.round() as i32;
+            let value = if k < 0 {
+                format!("{:.*}", (-k) as usize, 10f64.powi(k))
+            } else {
+                format!("{}", 10f64.powi(k))
+            };
+            format!("{value} {unit}").trim_end().to_string()
+        };
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&self.x_label)
             .y_desc(&self.y_label)
             .label_style(("sans-serif", 15))
-            .y_label_formatter(&tick)
-            .draw()
-            .map_err(draw_err)?;
+            .y_label_formatter(&tick);
+        if self.x_log10.is_some() {
+            let decades = (self.x_range.1 - self.x_range.0).round().max(1.0) as usize + 1;
+            mesh.x_labels(decades)
+                .x_label_formatter(&decade)
+                .x_max_light_lines(0);
+        }
+        mesh.draw().map_err(draw_err)?;
         self.draw_series(chart, log_y)?;
         chart
             .configure_series_labels()
@@ -232,6 +252,7 @@ mod tests {
             x_range: (0.0, 180.0),
             y_range: (1e-3, 1e3),
             log_y: true,
+            x_log10: None,
             series: vec![Series {
                 label: "a".into(),
                 x: (0..180).map(f64::from).collect(),

@@ -193,7 +193,7 @@ impl EstimatorStudy {
 }
 
 impl EstimatorStudyResult {
-    /// Relative RMS error against time, log–log (x is log10 seconds).
+    /// Relative RMS error against time, log–log (x holds log10 seconds, labelled in seconds).
     pub fn chart(&self) -> LineChart {
         let mut names: Vec<&str> = Vec::new();
         for p in &self.points {
@@ -245,11 +245,13 @@ impl EstimatorStudyResult {
         });
         LineChart {
             title: "Estimators on a sunlit rain slab (τ = 0.5, 500 µm, 550 nm, Θ = 138°): error against time".into(),
-            x_label: "log10 seconds per run (2 cores)".into(),
+            x_label: "seconds per run (2 cores)".into(),
             y_label: "relative RMS error of L/E⊥".into(),
             x_range: (x0.floor(), x1.ceil()),
-            y_range: (1e-3, 1.0),
+            // Two decades above the largest error hold the legend clear of the data.
+            y_range: (1e-3, 100.0),
             log_y: true,
+            x_log10: Some("s"),
             series,
         }
     }

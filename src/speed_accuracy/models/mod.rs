@@ -79,47 +79,10 @@
 //!
 //! # Measured
 //!
-//! The default study on the README's machine (2 vCPUs), one run: **63 s** wall in all (84 s
-//! of CPU; 143 s when other jobs shared the machine, with the same errors).
-//!
-//! | model | setting | seconds | phase error | ΔE₀₀ |
-//! | --- | --- | --- | --- | --- |
-//! | mie | 128 radii (reference) | 6.64 | 0 | 0 |
-//! | mie | 4 radii | 0.22 | 2.78e-2 | 0.740 |
-//! | mie | 8 radii | 0.43 | 1.44e-2 | 0.615 |
-//! | mie | 16 radii | 0.84 | 6.10e-3 | 0.198 |
-//! | mie | 32 radii | 1.67 | 4.85e-3 | 0.141 |
-//! | mie | 64 radii | 3.38 | 4.06e-3 | 0.148 |
-//! | mie | monodisperse | 0.058 | 3.23e-2 | 0.883 |
-//! | airy | 16 radii | 4.84 | 2.07e-2 | 0.852 |
-//! | airy | monodisperse | 0.30 | 4.58e-2 | 1.492 |
-//! | geometric | 16 radii | 7.02 | 1.07e-1 | 2.486 |
-//! | geometric | monodisperse | 0.52 | 1.06e-1 | 2.481 |
-//! | geometric-interference | 16 radii | 11.4 | 5.73e-2 | 1.909 |
-//! | geometric-interference | monodisperse | 0.71 | 7.68e-2 | 2.306 |
-//! | ray-mc | 1e4 rays, 1800 buckets | 0.021 | 2.88e-1 | 10.48 |
-//! | ray-mc | 1e5 rays | 0.20 | 1.63e-1 | 5.53 |
-//! | ray-mc | 1e6 rays | 2.28 | 1.30e-1 | 3.19 |
-//! | ray-mc | 1e7 rays | 19.7 | 1.23e-1 | 2.90 |
-//! | mie | 256 radii (reference check) | — | 2.81e-3 | 0.116 |
-//!
-//! The errors are deterministic (the same to every digit in three runs); the times are not:
-//! on a shared machine every point took 1.5–3 times as long (the reference check: 24.9 s
-//! in a run where the reference took 15.7 s).
-//!
-//! * **Mie is the whole Pareto front** (with the 10⁴-ray histogram only as the fastest,
-//!   worst point): with this Mie kernel one monodisperse Mie answer (0.06 s) is faster than
-//!   any approximation and more accurate than all but size-averaged Airy, which costs 80
-//!   times more; 16 radii (0.8 s) are within 6·10⁻³ and ΔE 0.2, below the ~1 ΔE that is
-//!   visible.
-//! * **Geometric optics** misses the bow's shape by ~11 % (ΔE 2.5) whatever the size
-//!   average: its Descartes angle does not depend on the radius, and it has no
-//!   supernumeraries and no light in Alexander's band. **The interference sum** has the
-//!   supernumeraries and halves that at 16 radii; **Airy** is the best approximation
-//!   (2 %, ΔE 0.85), still 3.4 times Mie's 16-radii error at 6 times its time.
-//! * **The ray histogram** converges to ray optics, not to the bow: its error falls as
-//!   N^{−1/2} against its own limit (`tests/speed_accuracy_models.rs`), but against the
-//!   reference it flattens at ray optics' 11 % from 10⁶ rays; 10⁷ rays take 20 s for ΔE 2.9.
+//! The README's "Speed against accuracy" gives the last run's table and where each model
+//! sits on the front, and `droplet figures speed` writes it to
+//! figures/speed_accuracy_models.{png,json,md}. The errors are deterministic; the times are
+//! not (a shared machine stretches them by 1.5–4×).
 //!
 //! # Wavelengths: 20 nm
 //!

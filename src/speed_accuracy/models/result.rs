@@ -168,10 +168,10 @@ impl ModelStudyResult {
         let y0 = ys.iter().copied().fold(f64::INFINITY, f64::min);
         let y1 = ys.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let (y0, y1) = if y0.is_finite() && y1.is_finite() {
-            // A decade above the data for the legend.
+            // Two decades above the data hold the legend clear of it.
             (
                 10f64.powf(y0.log10().floor()),
-                10f64.powf((y1.log10() + 0.8).ceil()),
+                10f64.powf((y1.log10() + 2.0).ceil()),
             )
         } else {
             (1e-3, 1.0)
@@ -200,7 +200,7 @@ impl ModelStudyResult {
                 s.reference_radii, reference.seconds
             ),
             x_label: format!(
-                "log10 seconds for p(θ, λ): a = {} µm, {} % spread, {} λ × {} angles",
+                "seconds for p(θ, λ): a = {} µm, {} % spread, {} λ × {} angles",
                 s.median_radius_um,
                 100.0 * s.rel_spread,
                 s.wavelengths_nm.len(),
@@ -210,6 +210,7 @@ impl ModelStudyResult {
             x_range: (x0, x1),
             y_range: (y0, y1),
             log_y: true,
+            x_log10: Some("s"),
             series,
         }
     }
