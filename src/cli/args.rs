@@ -791,3 +791,64 @@ impl TemperatureArg {
         temperature_c(&self.temperature_c)
     }
 }
+
+/// `--radius-rule`: where a distribution's radii sit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RuleArg {
+    /// Composite Gauss–Legendre radii (exact for intensities smooth in r).
+    Gauss,
+    /// The middles of equal shares of the cross-section N a² (Mie's default).
+    EqualArea,
+}
+
+/// The drop sizes of `droplet table` and `droplet phase`: `--distribution`, `--radii`,
+/// `--radius-rule`.
+#[derive(clap::Args, Debug)]
+pub struct SizeArgs {
+    /// Size distribution: mono, normal:SPREAD, lognormal:SPREAD (SPREAD relative, 0.1 =
+    /// 10 %, around --radius-um), gamma:MU,LAMBDA (N ∝ D^μ e^{−ΛD}, Λ in 1/mm) or
+    /// marshall-palmer:RATE (mm/h); the last two set their own sizes.
+    #[arg(long, default_value = "mono", value_name = "DIST")]
+    pub distribution: String,
+    /// Radii averaged for a distribution (ignored for mono). For Mie they sit at the middles
+    /// of equal shares of the cross-section N a², which average the Mie ripple down faster
+    /// than Gauss–Legendre radii (`droplet radii` measures both); the efficiencies use the
+    /// same number of Gauss–Legendre radii. The other models, smooth in r, use
+    /// Gauss–Legendre radii throughout.
+    #[arg(long, default_value = "16", value_name = "N")]
+    pub radii: String,
+    /// Where the radii sit (default: equal-area for mie, gauss for the others).
+    #[arg(long, value_enum, value_name = "RULE")]
+    pub radius_rule: Option<RuleArg>,
+}
+
+impl SizeArgs {
+    /// The distribution around `radius_um`, the number of radii and their rule: `gauss`
+    /// forces Gauss–Legendre radii; otherwise equal-area for models not smooth in r (Mie's
+    /// ripple), Gauss for the others, whose Gauss rule is exact to rounding.
+    pub fn parse(
+        &self,
+        radius_um: f64,
+        smooth_in_radius: bool,
+        gauss: bool,
+    ) -> Result<
+        (
+            droplet::scatter::distribution::SizeDistribution,
+            usize,
+            droplet::scatter::distribution::RadiusRule,
+        ),
+        CliError,
+    > {
+        use droplet::scatter::distribution::{RadiusRule, SizeDistribution};
+        let distribution = SizeDistribution::parse(&self.distribution, radius_um)
+            .map_err(|e| CliError::flag("--distribution", e))?;
+        let radii = whole("--radii", &self.radii, Range::closed(1.0, 1e5))? as usize;
+        let rule = match (self.radius_rule, gauss) {
+            (Some(RuleArg::Gauss), _) | (None, true) => RadiusRule::Gauss,
+            (Some(RuleArg::EqualArea), _) => RadiusRule::EqualArea,
+            (None, false) if smooth_in_radius => RadiusRule::Gauss,
+            (None, false) => RadiusRule::EqualArea,
+        };
+        Ok((distribution, radii, rule))
+    }
+}

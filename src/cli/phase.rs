@@ -10,11 +10,10 @@ use droplet::scatter::model::{Droplet, ModelSpec, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
 use rayon::prelude::*;
 
+use super::args::SizeArgs;
 use super::args::{
     CliError, IndexArgs, JsonArg, ModelArgs, json_line, list, radius_um, table, wavelengths_nm,
-    whole,
 };
-use super::table::RuleArg;
 
 /// The flags of `droplet phase` (documented on the subcommand).
 #[derive(Args, Debug)]
@@ -24,18 +23,8 @@ pub struct PhaseArgs {
     /// Drop radius in µm (the mean for normal, the median for lognormal).
     #[arg(long, value_name = "R")]
     radius_um: String,
-    /// Size distribution, as for `droplet table`: mono, normal:SPREAD, lognormal:SPREAD
-    /// (SPREAD relative, 0.1 = 10 %, around --radius-um), gamma:MU,LAMBDA or
-    /// marshall-palmer:RATE. perp and par are then ⟨dσ/dΩ⟩ per polarisation over the mean
-    /// a² of the drops, and the phase function ⟨dσ/dΩ⟩/⟨C_sca⟩.
-    #[arg(long, default_value = "mono", value_name = "DIST")]
-    distribution: String,
-    /// Radii averaged for a distribution (ignored for mono), as for `droplet table`.
-    #[arg(long, default_value = "16", value_name = "N")]
-    radii: String,
-    /// Where the radii sit (default: equal-area for mie, gauss for the others).
-    #[arg(long, value_enum, value_name = "RULE")]
-    radius_rule: Option<RuleArg>,
+    #[command(flatten)]
+    sizes: SizeArgs,
     /// Vacuum wavelengths in nm: a list `450,550,650` or a range `380:780:10` (ends included).
     #[arg(long, value_name = "LIST")]
     wavelengths_nm: String,
@@ -256,9 +245,8 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
             Ok(drop)
         })
         .collect::<Result<Vec<_>, CliError>>()?;
-    let distribution = SizeDistribution::parse(&a.distribution, radius)
-        .map_err(|e| CliError::flag("--distribution", e))?;
-    let radii = whole("--radii", &a.radii, Range::closed(1.0, 1e5))? as usize;
+    let smooth = a.model.spec(1800)?.smooth_in_radius();
+    let (distribution, radii, rule) = a.sizes.parse(radius, smooth, false)?;
     let sizes = match distribution {
         SizeDistribution::Mono { .. } => None,
         _ => {
@@ -268,13 +256,6 @@ pub fn run(a: &PhaseArgs) -> Result<String, CliError> {
                     "ray-mc shoots rays at one drop; average it over sizes with droplet table",
                 ));
             }
-            let smooth = a.model.spec(1800)?.smooth_in_radius();
-            let rule = match a.radius_rule {
-                Some(RuleArg::Gauss) => RadiusRule::Gauss,
-                Some(RuleArg::EqualArea) => RadiusRule::EqualArea,
-                None if smooth => RadiusRule::Gauss,
-                None => RadiusRule::EqualArea,
-            };
             // Check the radii once, naming the flag.
             distribution
                 .quadrature(radii)

@@ -5,13 +5,12 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use droplet::error::Range;
-use droplet::scatter::distribution::{RadiusRule, SizeDistribution};
 use droplet::table::{self, SunProfile, TableRecipe};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::args::{
-    CliError, IndexArgs, ModelArgs, ToleranceArg, output_dir_exists, radius_um, wavelengths_nm,
-    whole,
+    CliError, IndexArgs, ModelArgs, SizeArgs, ToleranceArg, output_dir_exists, radius_um,
+    wavelengths_nm, whole,
 };
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -35,15 +34,6 @@ pub enum SunArg {
     LimbDarkenedDisc,
 }
 
-/// `--radius-rule`: where a distribution's radii sit.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum RuleArg {
-    /// Composite Gauss–Legendre radii (exact for intensities smooth in r).
-    Gauss,
-    /// The middles of equal shares of the cross-section N a² (Mie's default).
-    EqualArea,
-}
-
 /// The flags of `droplet table` (documented on the subcommand).
 #[derive(Args, Debug)]
 pub struct TableArgs {
@@ -52,21 +42,8 @@ pub struct TableArgs {
     /// Drop radius in µm (the mean for normal, the median for lognormal).
     #[arg(long, value_name = "R")]
     radius_um: String,
-    /// Size distribution: mono, normal:SPREAD, lognormal:SPREAD (SPREAD relative, 0.1 =
-    /// 10 %, around --radius-um), gamma:MU,LAMBDA (N ∝ D^μ e^{−ΛD}, Λ in 1/mm) or
-    /// marshall-palmer:RATE (mm/h); the last two set their own sizes.
-    #[arg(long, default_value = "mono", value_name = "DIST")]
-    distribution: String,
-    /// Radii averaged for a distribution (ignored for mono). For Mie they sit at the middles
-    /// of equal shares of the cross-section N a², which average the Mie ripple down faster
-    /// than Gauss–Legendre radii (`droplet radii` measures both); the efficiencies use the
-    /// same number of Gauss–Legendre radii. The other models, smooth in r, use
-    /// Gauss–Legendre radii throughout.
-    #[arg(long, default_value = "16", value_name = "N")]
-    radii: String,
-    /// Where the radii sit (default: equal-area for mie, gauss for the others).
-    #[arg(long, value_enum, value_name = "RULE")]
-    radius_rule: Option<RuleArg>,
+    #[command(flatten)]
+    sizes: SizeArgs,
     /// Mie only: place the radii for the phase function by composite Gauss–Legendre (exact
     /// for intensities smooth in r, e.g. drops of a few µm) instead of equal shares; the
     /// same as --radius-rule gauss.
@@ -150,17 +127,11 @@ fn recipe(a: &TableArgs) -> Result<TableRecipe, CliError> {
         }
         source.index(w).map_err(lib)?;
     }
-    let distribution = SizeDistribution::parse(&a.distribution, radius_um)
-        .map_err(|e| CliError::flag("--distribution", e))?;
-    let radii = whole("--radii", &a.radii, Range::closed(1.0, 1e5))? as usize;
     // Equal-area radii for Mie's ripple; the other models are smooth in r, where the Gauss
     // rule is exact to rounding (and ray-mc would pay a Monte Carlo run per extra radius).
-    let rule = match (a.radius_rule, a.gauss_radii) {
-        (Some(RuleArg::Gauss), _) | (None, true) => RadiusRule::Gauss,
-        (Some(RuleArg::EqualArea), _) => RadiusRule::EqualArea,
-        (None, false) if model.smooth_in_radius() => RadiusRule::Gauss,
-        (None, false) => RadiusRule::EqualArea,
-    };
+    let (distribution, radii, rule) =
+        a.sizes
+            .parse(radius_um, model.smooth_in_radius(), a.gauss_radii)?;
     Ok(TableRecipe {
         model,
         radius_um,

@@ -298,14 +298,10 @@ impl Geometric {
             perp[j] += a / sin_theta;
             par[j] += b / sin_theta;
         });
-        let windows: Vec<(f64, f64)> = windowed
-            .iter()
-            .map(|&j| {
-                let t = theta_rad[j];
-                ((t - 0.5 * w).max(0.0), (t + 0.5 * w).min(PI))
-            })
-            .collect();
-        for (k, (a, b)) in window_averages(&o, &windows).into_iter().enumerate() {
+        for (k, (a, b)) in averages_around(&o, theta_rad, &windowed, w)
+            .into_iter()
+            .enumerate()
+        {
             perp[windowed[k]] = a;
             par[windowed[k]] = b;
         }
@@ -530,6 +526,19 @@ fn ascending(theta: &[f64]) -> Vec<usize> {
         idx.sort_by(|&a, &b| theta[a].total_cmp(&theta[b]));
     }
     idx
+}
+
+/// [`window_averages`] over the windows of width `w` centred on the angles `theta[j]` for
+/// the indices `idx` (in ascending order of angle), clipped to [0, π].
+fn averages_around(o: &Optics, theta: &[f64], idx: &[usize], w: f64) -> Vec<(f64, f64)> {
+    let windows: Vec<(f64, f64)> = idx
+        .iter()
+        .map(|&j| {
+            let t = theta[j];
+            ((t - 0.5 * w).max(0.0), (t + 0.5 * w).min(PI))
+        })
+        .collect();
+    window_averages(o, &windows)
 }
 
 /// The solid-angle mean intensity of one order over each window [lo, hi] (windows in

@@ -16,7 +16,7 @@ use num_complex::Complex64;
 use rayon::prelude::*;
 
 use super::rays::Optics;
-use super::{Geometric, ascending, diffraction_intensity, rainbow_angle_rad, window_averages};
+use super::{Geometric, ascending, averages_around, diffraction_intensity, rainbow_angle_rad};
 use crate::error::Result;
 use crate::scatter::model::{Droplet, check_angles};
 use crate::scatter::size_sum::{SizeSum, check_radii};
@@ -175,15 +175,7 @@ impl Geometric {
             if windowed.is_empty() {
                 continue;
             }
-            let w = widths[r];
-            let windows: Vec<(f64, f64)> = windowed
-                .iter()
-                .map(|&j| {
-                    let t = theta_rad[j];
-                    ((t - 0.5 * w).max(0.0), (t + 0.5 * w).min(PI))
-                })
-                .collect();
-            for (i, (a, b)) in window_averages(&optics[r], &windows)
+            for (i, (a, b)) in averages_around(&optics[r], theta_rad, &windowed, widths[r])
                 .into_iter()
                 .enumerate()
             {
