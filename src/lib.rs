@@ -56,6 +56,7 @@
 
 pub mod atomic;
 pub mod error;
+pub mod plan;
 pub mod plot;
 pub mod quadrature;
 pub mod random;

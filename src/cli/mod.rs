@@ -6,6 +6,7 @@ mod figures;
 mod lee;
 mod mie;
 mod phase;
+mod plan;
 mod radii;
 mod rainbow;
 mod render;
@@ -211,6 +212,24 @@ enum Command {
     ///
     /// Example: droplet render --scene rainbow --integrator single --spp 16 --out rainbow.png
     Render(render::RenderArgs),
+    /// The least costly model settings that meet a colour error target for a scene's bow.
+    ///
+    /// The observable is the single-scattered colour of the scene's bow under the sun's
+    /// disc (CIE 1931, ASTM G-173) over its window of scattering angles: rainbow 125–145°
+    /// (500 µm, lognormal 10 %: the bow at 138°, Alexander's band, the supernumeraries),
+    /// fogbow 130–160° (15 µm, lognormal 30 %: the bow near 140° is about ten times as wide
+    /// as a rain bow, with its first supernumeraries near 147°). Each candidate (mie, airy,
+    /// geometric, geometric-interference; monodisperse or 4–64 radii) admitted by the domain
+    /// that tests/where_methods_fail.rs establishes is run on 7 wavelengths and timed; its
+    /// mean CIEDE2000 and relative phase error against the converged reference (Mie, 128
+    /// radii, 380–780 nm every 20 nm, 0.01°, sun's disc) are measured there, and its full
+    /// cost predicted in proportion to wavelengths × angles. The choice is the least
+    /// predicted cost meeting the target. --verify builds the choice and the reference at
+    /// full settings. Exit code 2 when no admitted model meets the target (the closest is
+    /// printed). The calibration takes seconds (rain) on 2 cores; --verify adds the reference.
+    ///
+    /// Example: droplet plan --scene rainbow --max-delta-e 1 --verify --json
+    Plan(plan::PlanArgs),
 }
 
 /// Runs the CLI; returns the process exit code (0 ok, 2 bad input).
@@ -264,6 +283,7 @@ pub fn run() -> i32 {
         Some(Command::Slab(a)) => slab::run(&a),
         Some(Command::Render(a)) => render::run(&a),
         Some(Command::Variance(a)) => variance::run(&a),
+        Some(Command::Plan(a)) => plan::run(&a),
         Some(Command::Chi2(_)) => unreachable!("handled above"),
         Some(Command::Validate(_)) => unreachable!("handled above"),
     };

@@ -1,0 +1,202 @@
+//! `droplet plan`: the JSON it prints, that a looser target never costs more, that the
+//! models' domains (tests/where_methods_fail.rs) are respected, and its refusals of bad
+//! input. The library tests use [`Calibration::quick`] (3 wavelengths, 0.02°, a 32-radius
+//! reference); the CLI ones cheap scenes (5 µm fog), so that each stays within seconds.
+
+use std::process::{Command, Output};
+
+use droplet::plan::{Calibration, Scene, SceneSpec, Target, domain};
+use droplet::speed_accuracy::models::Family;
+
+fn droplet(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_droplet"))
+        .args(args)
+        .output()
+        .expect("run droplet")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The JSON object's keys, `table_args` made of `droplet table` flags, and --verify's
+/// numbers, on 5 µm fog (cheap Mie).
+#[test]
+fn json_has_the_issue_shape_and_table_args_are_table_flags() {
+    let o = droplet(&[
+        "plan",
+        "--scene",
+        "fogbow",
+        "--radius-um",
+        "5",
+        "--distribution",
+        "lognormal:0.1",
+        "--max-delta-e",
+        "50",
+        "--verify",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for key in [
+        "choice",
+        "table_args",
+        "reference_args",
+        "window_deg",
+        "predicted",
+        "verified",
+        "candidates",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}: {v}");
+    }
+    assert_eq!(v["window_deg"], serde_json::json!([130.0, 160.0]));
+    assert!(v["choice"]["model"].is_string());
+    assert!(v["predicted"]["seconds"].as_f64().unwrap() > 0.0);
+    let de = v["predicted"]["delta_e_mean"].as_f64().unwrap();
+    assert!(de <= 50.0, "predicted ΔE {de}");
+    let verified = &v["verified"];
+    for key in [
+        "seconds",
+        "reference_seconds",
+        "delta_e_mean",
+        "relative_error",
+    ] {
+        assert!(
+            verified[key].as_f64().is_some(),
+            "verified.{key}: {verified}"
+        );
+    }
+    assert!(verified.get("delta_e_max").is_some());
+    // Every flag of table_args and reference_args is one `droplet table --help` lists.
+    let help = String::from_utf8(droplet(&["table", "--help"]).stdout).unwrap();
+    for list in ["table_args", "reference_args"] {
+        for a in v[list].as_array().unwrap() {
+            let a = a.as_str().unwrap();
+            if a.starts_with("--") {
+                assert!(
+                    help.contains(&format!("{a} ")),
+                    "{list}: {a} not a table flag"
+                );
+            }
+        }
+    }
+    let candidates = v["candidates"].as_array().unwrap();
+    assert!(candidates.len() >= 10, "{}", candidates.len());
+    assert!(candidates.iter().all(|c| c["setting"].is_string()));
+}
+
+/// One calibration, many targets: the chosen cost never rises as the target loosens, and
+/// every choice that meets its target has a measured error within it.
+#[test]
+fn a_looser_target_never_costs_more() {
+    let cal = Calibration::quick()
+        .calibrate(&SceneSpec::new(Scene::Rainbow), &|_| {})
+        .unwrap();
+    for make in [Target::MaxDeltaE, Target::MaxRelativeError] {
+        let targets: Vec<f64> = match make(1.0) {
+            Target::MaxDeltaE(_) => vec![0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0],
+            Target::MaxRelativeError(_) => vec![0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5],
+        };
+        let mut last = f64::INFINITY;
+        let mut met = 0;
+        for t in targets {
+            let p = cal.choose(make(t)).unwrap();
+            if !p.meets_target {
+                continue;
+            }
+            met += 1;
+            let err = match make(t) {
+                Target::MaxDeltaE(_) => p.predicted.delta_e_mean,
+                Target::MaxRelativeError(_) => p.predicted.relative_error,
+            };
+            assert!(err <= t, "target {t}: chose error {err}");
+            assert!(
+                p.predicted.seconds <= last,
+                "target {t}: {} s after {last} s for a tighter one",
+                p.predicted.seconds
+            );
+            last = p.predicted.seconds;
+        }
+        assert!(met >= 2, "too few targets met to compare");
+    }
+}
+
+/// The domain limits of tests/where_methods_fail.rs: no ray model in a bow window, no Airy
+/// for 15 µm fog (Airy fails at 10 µm), Airy admitted for 500 µm rain; and the planner
+/// never runs nor picks an excluded model, even at a target only they could be loosest for.
+#[test]
+fn domain_limits_are_respected() {
+    let rain = Scene::Rainbow.window_deg();
+    let fog = Scene::Fogbow.window_deg();
+    assert!(domain::excluded(Family::Mie, 15.0, fog).is_none());
+    assert!(domain::excluded(Family::Airy, 500.0, rain).is_none());
+    assert!(domain::excluded(Family::Airy, 15.0, fog).is_some());
+    for f in [Family::Geometric, Family::GeometricInterference] {
+        assert!(domain::excluded(f, 500.0, rain).is_some());
+        assert!(domain::excluded(f, 15.0, fog).is_some());
+    }
+    let cal = Calibration::quick()
+        .calibrate(&SceneSpec::new(Scene::Fogbow), &|_| {})
+        .unwrap();
+    for w in &cal.candidates {
+        let out = w.candidate.model != Family::Mie;
+        assert_eq!(w.excluded.is_some(), out, "{}", w.setting);
+        assert_eq!(w.predicted_seconds.is_none(), out, "{}", w.setting);
+    }
+    for t in [0.5, 4.0, 100.0] {
+        assert_eq!(
+            cal.choose(Target::MaxDeltaE(t)).unwrap().choice.model,
+            Family::Mie
+        );
+    }
+}
+
+/// Refusals: an unknown scene lists the valid ones; targets <= 0, NaN or absurd name their
+/// flag; a distribution other than lognormal names --distribution; a target no admitted
+/// model meets exits 2 and prints the closest.
+#[test]
+fn bad_input_is_refused_naming_the_flag() {
+    let o = droplet(&["plan", "--scene", "sunset", "--max-delta-e", "1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("rainbow") && e.contains("fogbow"), "{e}");
+    for (flag, value) in [
+        ("--max-delta-e", "0"),
+        ("--max-delta-e", "-1"),
+        ("--max-delta-e", "NaN"),
+        ("--max-delta-e", "101"),
+        ("--max-relative-error", "0"),
+        ("--max-relative-error", "2"),
+    ] {
+        let o = droplet(&["plan", "--scene", "fogbow", flag, value]);
+        assert_eq!(o.status.code(), Some(2), "{flag} {value}");
+        assert!(stderr(&o).contains(flag), "{flag} {value}: {}", stderr(&o));
+    }
+    let o = droplet(&["plan", "--scene", "rainbow"]);
+    assert_eq!(o.status.code(), Some(2), "no target");
+    let o = droplet(&[
+        "plan",
+        "--scene",
+        "rainbow",
+        "--distribution",
+        "normal:0.1",
+        "--max-delta-e",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--distribution"), "{}", stderr(&o));
+    let o = droplet(&[
+        "plan",
+        "--scene",
+        "fogbow",
+        "--radius-um",
+        "5",
+        "--distribution",
+        "lognormal:0.1",
+        "--max-delta-e",
+        "0.001",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("--max-delta-e") && e.contains("closest"), "{e}");
+}
