@@ -15,6 +15,22 @@ fn droplet(args: &[&str]) -> Output {
         .expect("run droplet")
 }
 
+/// `droplet plan` on a cheap scene for the CLI tests (fog of 5 µm drops, 10 % spread),
+/// with `extra` flags.
+fn plan_fog_5_um(extra: &[&str]) -> Output {
+    let mut args = vec![
+        "plan",
+        "--scene",
+        "fogbow",
+        "--radius-um",
+        "5",
+        "--distribution",
+        "lognormal:0.1",
+    ];
+    args.extend_from_slice(extra);
+    droplet(&args)
+}
+
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -23,19 +39,7 @@ fn stderr(o: &Output) -> String {
 /// numbers, on 5 µm fog (cheap Mie).
 #[test]
 fn json_has_the_issue_shape_and_table_args_are_table_flags() {
-    let o = droplet(&[
-        "plan",
-        "--scene",
-        "fogbow",
-        "--radius-um",
-        "5",
-        "--distribution",
-        "lognormal:0.1",
-        "--max-delta-e",
-        "50",
-        "--verify",
-        "--json",
-    ]);
+    let o = plan_fog_5_um(&["--max-delta-e", "50", "--verify", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for key in [
@@ -185,17 +189,7 @@ fn bad_input_is_refused_naming_the_flag() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--distribution"), "{}", stderr(&o));
-    let o = droplet(&[
-        "plan",
-        "--scene",
-        "fogbow",
-        "--radius-um",
-        "5",
-        "--distribution",
-        "lognormal:0.1",
-        "--max-delta-e",
-        "0.001",
-    ]);
+    let o = plan_fog_5_um(&["--max-delta-e", "0.001"]);
     assert_eq!(o.status.code(), Some(2));
     let e = stderr(&o);
     assert!(e.contains("--max-delta-e") && e.contains("closest"), "{e}");

@@ -218,7 +218,7 @@ enum Command {
     /// disc (CIE 1931, ASTM G-173) over its window of scattering angles: rainbow 125–145°
     /// (500 µm, lognormal 10 %: the bow at 138°, Alexander's band, the supernumeraries),
     /// fogbow 130–160° (15 µm, lognormal 30 %: the bow near 140° is about ten times as wide
-    /// as a rain bow, with its first supernumeraries near 147°). Each candidate (mie, airy,
+    /// as a rain bow, with its first supernumeraries near 147°, estimated from Airy's x^(−2/3) scaling). Each candidate (mie, airy,
     /// geometric, geometric-interference; monodisperse or 4–64 radii) admitted by the domain
     /// that tests/where_methods_fail.rs establishes is run on 7 wavelengths and timed; its
     /// mean CIEDE2000 and relative phase error against the converged reference (Mie, 128

@@ -13,7 +13,8 @@ pub enum Scene {
     /// x ≈ 170 at 550 nm, so Airy's angular scale, ∝ x^(−2/3), is about ten times a rain
     /// drop's: the bow peaks near 140° and spreads over several degrees, its first
     /// supernumerary near 147°; 130–160° holds the bow, the first supernumeraries and 8° of
-    /// the dark band outside it.
+    /// the dark band outside it (positions estimated from that scaling of the rain bow's,
+    /// not measured here).
     Fogbow,
 }
 
