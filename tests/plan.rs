@@ -35,11 +35,13 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
-/// The JSON object's keys, `table_args` made of `droplet table` flags, and --verify's
-/// numbers, on 5 µm fog (cheap Mie).
+/// The JSON object's keys and `table_args` made of `droplet table` flags, on 5 µm fog
+/// (cheap Mie). (`--verify` at full settings builds a 1024-radius fog reference on 21
+/// wavelengths, too slow for a test; `verify_measures_the_choice_against_the_reference`
+/// checks the verification on the quick settings.)
 #[test]
 fn json_has_the_issue_shape_and_table_args_are_table_flags() {
-    let o = plan_fog_5_um(&["--max-delta-e", "50", "--verify", "--json"]);
+    let o = plan_fog_5_um(&["--max-delta-e", "50", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     for key in [
@@ -58,19 +60,7 @@ fn json_has_the_issue_shape_and_table_args_are_table_flags() {
     assert!(v["predicted"]["seconds"].as_f64().unwrap() > 0.0);
     let de = v["predicted"]["delta_e_mean"].as_f64().unwrap();
     assert!(de <= 50.0, "predicted ΔE {de}");
-    let verified = &v["verified"];
-    for key in [
-        "seconds",
-        "reference_seconds",
-        "delta_e_mean",
-        "relative_error",
-    ] {
-        assert!(
-            verified[key].as_f64().is_some(),
-            "verified.{key}: {verified}"
-        );
-    }
-    assert!(verified.get("delta_e_max").is_some());
+    assert!(v["verified"].is_null(), "no --verify: {}", v["verified"]);
     // Every flag of table_args and reference_args is one `droplet table --help` lists.
     let help = String::from_utf8(droplet(&["table", "--help"]).stdout).unwrap();
     for list in ["table_args", "reference_args"] {
@@ -87,6 +77,39 @@ fn json_has_the_issue_shape_and_table_args_are_table_flags() {
     let candidates = v["candidates"].as_array().unwrap();
     assert!(candidates.len() >= 10, "{}", candidates.len());
     assert!(candidates.iter().all(|c| c["setting"].is_string()));
+}
+
+/// The verification, on the quick settings: the chosen setting and the reference are both
+/// built and timed, and the chosen one's error is measured again; with the calibration's
+/// own settings it is the same deterministic study, so it equals the prediction.
+#[test]
+fn verify_measures_the_choice_against_the_reference() {
+    let quick = Calibration::quick();
+    let plan = quick
+        .calibrate(&SceneSpec::new(Scene::Rainbow), &|_| {})
+        .unwrap()
+        .choose(Target::MaxDeltaE(1.0))
+        .unwrap();
+    assert!(plan.meets_target);
+    let v = plan.verify(&quick, &|_| {}).unwrap();
+    assert!(v.seconds > 0.0 && v.reference_seconds > 0.0, "{v:?}");
+    assert!(v.delta_e_max.is_none());
+    assert!(
+        (v.delta_e_mean - plan.predicted.delta_e_mean).abs() < 1e-9,
+        "{} against {}",
+        v.delta_e_mean,
+        plan.predicted.delta_e_mean
+    );
+    assert!((v.relative_error - plan.predicted.relative_error).abs() < 1e-9);
+    let json = serde_json::to_value(v).unwrap();
+    for key in [
+        "seconds",
+        "reference_seconds",
+        "delta_e_mean",
+        "delta_e_max",
+    ] {
+        assert!(json.get(key).is_some(), "verified lacks {key}");
+    }
 }
 
 /// One calibration, many targets: the chosen cost never rises as the target loosens, and

@@ -111,14 +111,16 @@ pub struct Verified {
 }
 
 impl Weighed {
-    pub(super) fn from_point(c: Candidate, p: &ModelPoint, factor: f64) -> Self {
+    /// The candidate as its calibration point measured it (`None`: unmeasured, never
+    /// chosen).
+    pub(super) fn from_point(c: Candidate, p: Option<&ModelPoint>, factor: f64) -> Self {
         Self {
             candidate: c,
             setting: c.describe(),
             excluded: None,
-            predicted_seconds: Some(p.seconds * factor),
-            delta_e_mean: Some(p.delta_e),
-            relative_error: Some(p.phase_error),
+            predicted_seconds: p.map(|p| p.seconds * factor),
+            delta_e_mean: p.map(|p| p.delta_e),
+            relative_error: p.map(|p| p.phase_error),
         }
     }
 

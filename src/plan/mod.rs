@@ -74,7 +74,14 @@ impl Calibration {
             .collect();
         let result = self.run(scene, &admitted, progress)?;
         let factor = self.cost_factor(scene);
-        let mut measured = admitted.iter().zip(&result.points[1..]);
+        if result.points.len() != admitted.len() + 1 {
+            return Err(crate::error::Error::InvalidInput {
+                name: "calibration",
+                reason: "the study returned the wrong number of points".into(),
+            });
+        }
+        // One point per admitted candidate, in order, after the reference.
+        let mut measured = result.points[1..].iter();
         let candidates = all
             .iter()
             .map(
@@ -87,10 +94,7 @@ impl Calibration {
                         delta_e_mean: None,
                         relative_error: None,
                     },
-                    None => {
-                        let (_, p) = measured.next().expect("one point per admitted candidate");
-                        Weighed::from_point(c, p, factor)
-                    }
+                    None => Weighed::from_point(c, measured.next(), factor),
                 },
             )
             .collect();
