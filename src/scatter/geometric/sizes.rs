@@ -102,8 +102,9 @@ impl Geometric {
         let mut by_width: Vec<usize> = (0..nr).collect();
         by_width.sort_by(|&a, &b| widths[b].total_cmp(&widths[a]));
         let sorted_w: Vec<f64> = by_width.iter().map(|&r| widths[r]).collect();
-        // Moments of the radii outside the first k windows: Σ w a² (κ p)^n/n! as a
-        // polynomial in cos θₜ, one row per k (row k over by_width[k..]).
+        // Moments of the radii outside the first k windows: Σ w a² (−κ)^n/n!, κ = 4kx·p,
+        // the coefficients of the absorption's series in cos θₜ, one row per k (row k over
+        // by_width[k..]).
         let kappa: Vec<f64> = optics.iter().map(|o| o.kx4 * f64::from(p)).collect();
         let kappa_max = kappa.iter().copied().fold(0.0, f64::max);
         let absorbing = kappa_max > 0.0;
