@@ -3,7 +3,9 @@
 //! 10 µm, 100 µm and 1 mm, monodisperse and with a 10 % lognormal spread, at 550 nm. The
 //! spread tables and the 1 mm one average over the sun's disc (the raw 1 mm function needs
 //! 10⁶ test points and is the same sampler on a longer grid); their forward peaks are still
-//! far narrower than a degree, which the harness's log-spaced θ cells resolve.
+//! far narrower than a degree, which the harness's log-spaced θ cells resolve. The cells are
+//! (θ, φ), 8 azimuth cells around wi, so the azimuth of the table sampler is tested on every
+//! real table too, not only on the 10 µm one of tests/chi2_azimuth.rs.
 
 use droplet::sampling::chi2::{Chi2Config, WeightCheck};
 use droplet::sampling::phase_sampler::PhaseSampler;
@@ -12,6 +14,9 @@ use droplet::scatter::model::MieModel;
 use droplet::table::{self, ColumnSource, DistributionSource, IndexSource, MonoSource, TableSpec};
 use droplet::water::{IndexModel, Water};
 use glam::DVec3;
+
+/// Equal azimuth cells around wi (the sampler's φ in the frame of wi is tested with θ).
+const PHI_BINS: usize = 8;
 
 fn water() -> IndexSource {
     IndexSource::Water(Water::new(IndexModel::Iapws, 20.0).unwrap())
@@ -76,7 +81,11 @@ fn mie_tables_pass_chi_square() {
             samples: 1_000_000,
             seed: 100 + i as u64,
             sidak_tests: k,
-            phi_bins: 1,
+            phi_bins: PHI_BINS,
+            // Cell probabilities to 10⁻⁶ relative (the default 10⁻⁸ costs 5× the time with
+            // φ cells): an error ≤ 10⁻⁶ E in a cell's expected count E ≤ 10⁶, below 10⁻³ √E,
+            // adding at most Σ (10⁻⁶)² E = 10⁻⁶ to χ².
+            quad_rel_tol: 1e-6,
             weight_check: WeightCheck::Equals(1.0),
             ..Chi2Config::new(wi)
         };
@@ -91,5 +100,15 @@ fn mie_tables_pass_chi_square() {
         );
         assert!(r.pass, "{name}: {r:?}");
         assert!(r.eval_pdf_max_rel_diff < 1e-9, "{name}");
+        // Every φ cell holds its share N/8 (binomial σ ≈ 331 at N = 10⁶): an azimuth drawn
+        // over part of the circle empties cells, one off by a constant shifts them.
+        for phi in 0..PHI_BINS {
+            let n: u64 = r.observed.iter().skip(phi).step_by(PHI_BINS).sum();
+            let want = (cfg.samples / PHI_BINS) as f64;
+            assert!(
+                (n as f64 - want).abs() < 5.0 * 331.0,
+                "{name}: φ cell {phi}: {n}"
+            );
+        }
     }
 }

@@ -143,11 +143,23 @@ fn paper_length_weight_is_an_extra_extinction() {
         within(&format!("cut at 1, μ = {mu}"), mean_se(&x), single(0.0));
         let length = PathTracer::paper(1, Weighting::PaperLength, 0.0).unwrap();
         let x = samples(&length, &o, planar(), mu, 60_000);
+        let (m, se) = mean_se(&x);
         within(
             &format!("(4π)^−ℓ, μ = {mu}"),
-            mean_se(&x),
+            (m, se),
             single((4.0 * PI).ln()),
         );
+        // The weight is at most 1, so the estimate is as precise as measured (relative
+        // standard error 1.1 % at μ = 0.3, 1.3 % at μ = 0.8): 2 % bounds it. A weight that
+        // grows with ℓ ((4π)^{+ℓ}, a dropped sign) has infinite variance, and its inflated
+        // standard error would let the 3σ comparison above pass; this check does not.
+        assert!(
+            se < 0.02 * single((4.0 * PI).ln()),
+            "(4π)^−ℓ, μ = {mu}: standard error {se} of {m}"
+        );
+        // Path by path: the planar light's radiance 1/π times a throughput ≤ 1 times a
+        // weight ≤ 1.
+        assert!(x.iter().all(|&v| (0.0..=1.0 / PI + 1e-15).contains(&v)));
     }
 }
 
