@@ -35,21 +35,25 @@ const PHI_BINS: usize = 8;
 /// `mass_tol` is 10⁻⁴); a lobe or disc left unnormalised is off by far more.
 const MASS_TOL: f64 = 1e-5;
 
-/// 100 µm water drops at 550 nm (Mie, no sun disc): a diffraction peak ~0.2° wide, well
-/// inside the 1° cone.
-fn mie_sampler() -> &'static Arc<PhaseSampler> {
-    static S: OnceLock<Arc<PhaseSampler>> = OnceLock::new();
-    S.get_or_init(|| {
-        let t = droplet::table::mie_water_table(
-            100.0,
-            &[550.0],
-            1e-3,
-            droplet::table::SunProfile::Point,
-        )
-        .unwrap();
+/// A monodisperse Mie table of water drops at 550 nm (no sun disc), built once per radius.
+fn mie_sampler(radius_um: f64) -> Arc<PhaseSampler> {
+    static S: OnceLock<[Arc<PhaseSampler>; 2]> = OnceLock::new();
+    let build = |r: f64| {
+        let t =
+            droplet::table::mie_water_table(r, &[550.0], 1e-3, droplet::table::SunProfile::Point)
+                .unwrap();
         Arc::new(PhaseSampler::new(&t.columns[0]).unwrap())
-    })
+    };
+    let s = S.get_or_init(|| [build(LOBE_RADIUS_UM), build(MIXTURE_RADIUS_UM)]);
+    s[usize::from(radius_um != LOBE_RADIUS_UM)].clone()
 }
+
+/// The lobe's drops: a diffraction peak ~0.2° wide, well inside the 1° cone.
+const LOBE_RADIUS_UM: f64 = 100.0;
+/// The mixture's drops: a peak ~1.6° wide, cut by the cone (the guide's cone edge then sits
+/// on the peak's flank). The 100 µm function oscillates on a 25 706-point grid and makes the
+/// cubature of the whole-sphere mixture ~10 s; 10 µm's 2980 points cost a fraction of that.
+const MIXTURE_RADIUS_UM: f64 = 10.0;
 
 /// The direction toward the sun (the guide's axis).
 fn toward_sun() -> DVec3 {
@@ -98,10 +102,10 @@ fn run<S: DirectionSampler>(
         sidak_tests: CASES,
         weight_check: check,
         max_regions,
-        // Cell probabilities to 10⁻⁴ relative or 10⁻⁹ absolute (the 100 µm function
-        // oscillates on a 25 706-point grid; tighter costs minutes): at N = 4·10⁵ an error
-        // of at most max(10⁻⁴ E, 4·10⁻⁴) in a cell's expected count E (≤ 1.2·10⁵ here),
-        // below 4 % of its √E, and it adds at most Σ (10⁻⁴)² E = 0.004 to χ².
+        // Cell probabilities to 10⁻⁴ relative or 10⁻⁹ absolute (tighter costs minutes on the
+        // Mie tables): at N = 4·10⁵ an error of at most max(10⁻⁴ E, 4·10⁻⁴) in a cell's
+        // expected count E (≤ 1.2·10⁵ here), below 4 % of its √E, and it adds at most
+        // Σ (10⁻⁴)² E = 0.004 to χ².
         quad_rel_tol: 1e-4,
         quad_abs_tol: 1e-9,
         ..Chi2Config::new(wi)
@@ -182,7 +186,8 @@ impl DirectionSampler for Mixture<'_> {
 #[test]
 fn peak_lobe_passes_chi_square_over_theta_and_phi() {
     let axis = toward_sun();
-    let lobe = PeakLobe::cone(axis, mie_sampler(), SUN_GUIDE_CONE_RAD).unwrap();
+    let table = mie_sampler(LOBE_RADIUS_UM);
+    let lobe = PeakLobe::cone(axis, &table, SUN_GUIDE_CONE_RAD).unwrap();
     let r = run(
         "peak lobe, 100 µm",
         &Lobe(lobe),
@@ -221,7 +226,7 @@ fn peak_lobe_passes_chi_square_over_theta_and_phi() {
     }
 }
 
-/// The chi-square of the ε = 0.3 mixture for the 100 µm table at `wi`, the sun seen along
+/// The chi-square of the ε = 0.3 mixture for the 10 µm table at `wi`, the sun seen along
 /// `toward`.
 fn mixture_case(
     name: &str,
@@ -232,7 +237,7 @@ fn mixture_case(
     max_regions: usize,
 ) -> Chi2Report {
     let density = Homogeneous::slab(0.0, 1.0, 1.0).unwrap();
-    let optics = Optics::new(1.0, 0.9, Phase::Table(mie_sampler().clone())).unwrap();
+    let optics = Optics::new(1.0, 0.9, Phase::Table(mie_sampler(MIXTURE_RADIUS_UM))).unwrap();
     let medium = Medium::new(&density, [&optics]);
     let sun = sun_toward(toward);
     let guide = SunGuide::new(&sun, &medium);
@@ -297,10 +302,11 @@ fn sun_guided_mixture_passes_chi_square_over_theta_and_phi() {
 fn collimated_sun_guide_is_the_lobe() {
     let sun = Sun::collimated(-toward_sun(), 1.0).unwrap();
     let density = Homogeneous::slab(0.0, 1.0, 1.0).unwrap();
-    let optics = Optics::new(1.0, 0.9, Phase::Table(mie_sampler().clone())).unwrap();
+    let optics = Optics::new(1.0, 0.9, Phase::Table(mie_sampler(MIXTURE_RADIUS_UM))).unwrap();
     let medium = Medium::new(&density, [&optics]);
     let guide = SunGuide::new(&sun, &medium);
-    let lobe = PeakLobe::cone(toward_sun(), mie_sampler(), SUN_GUIDE_CONE_RAD).unwrap();
+    let table = mie_sampler(MIXTURE_RADIUS_UM);
+    let lobe = PeakLobe::cone(toward_sun(), &table, SUN_GUIDE_CONE_RAD).unwrap();
     let f = Frame::from_unit(toward_sun());
     for i in 0..40 {
         for k in 0..8 {
