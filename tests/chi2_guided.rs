@@ -321,3 +321,29 @@ fn collimated_sun_guide_is_the_lobe() {
         }
     }
 }
+
+/// A phase function with nothing within θ_c of forward (zero on [0, 3°], a smooth floor
+/// beyond) has no peak to guide toward: `PeakLobe::cone` is `None` (a lobe of zero mass
+/// would divide by it), and the sun guide falls back to the whole phase function around the
+/// sun, finite everywhere.
+#[test]
+fn cone_without_mass_is_none() {
+    let theta: Vec<f64> = (0..=200).map(|i| f64::from(i) / 200.0 * PI).collect();
+    let phase: Vec<f64> = theta
+        .iter()
+        .map(|&t| if t <= 3f64.to_radians() { 0.0 } else { 0.1 })
+        .collect();
+    let column = droplet::table::TableColumn::phase_only(550.0, theta, phase, 1.0);
+    let s = Arc::new(PhaseSampler::new(&column).unwrap());
+    assert_eq!(s.invert_theta(SUN_GUIDE_CONE_RAD), 0.0);
+    assert!(PeakLobe::cone(toward_sun(), &s, SUN_GUIDE_CONE_RAD).is_none());
+    let sun = Sun::collimated(-toward_sun(), 1.0).unwrap();
+    let density = Homogeneous::slab(0.0, 1.0, 1.0).unwrap();
+    let optics = Optics::new(1.0, 0.9, Phase::Table(s.clone())).unwrap();
+    let medium = Medium::new(&density, [&optics]);
+    let guide = SunGuide::new(&sun, &medium);
+    let wo = guide.sample([0.7, 0.2]).unwrap();
+    let p = guide.pdf(0, wo);
+    assert!(p.is_finite() && p > 0.0, "{p}");
+    assert!((p - optics.phase.pdf(toward_sun(), wo)).abs() <= 1e-12 * p);
+}
