@@ -157,3 +157,24 @@ fn frames_are_right_handed_and_orthonormal() {
         assert!((theta - 0.6f64.atan2(0.8)).abs() < 1e-13 && (phi - 4.0).abs() < 1e-13);
     }
 }
+
+/// Where the drawn θ has q(θ) = 2π p sin θ / M = 0 (θ = 0, or a grid end where p = 0) the
+/// table sampler steps inside its segment by the smallest offset that makes q > 0: u = 0
+/// draws θ = 0 (sin θ = 0) and must return a θ within a few ulps of 0; on a table with p = 0
+/// at θ = 0, where q ∝ θ², the first θ with q above the smallest subnormal (θ² ≳ 5·10⁻³²⁴,
+/// θ ≈ 2·10⁻¹⁶², found by doubling: within a factor 2). Each returns q > 0 equal to `theta_pdf` (the sample's density is never 0).
+#[test]
+fn table_draw_steps_off_zeros_of_its_density() {
+    let s = mie_sampler();
+    let (t, q) = s.sample_theta(0.0);
+    assert!(t > 0.0 && t < 1e-300, "θ = {t}");
+    assert!(q > 0.0 && q == s.theta_pdf(t), "q = {q}");
+    // p = 0 at θ = 0 (and π), positive between.
+    let theta: Vec<f64> = (0..=100).map(|i| f64::from(i) / 100.0 * PI).collect();
+    let phase: Vec<f64> = theta.iter().map(|t| t.sin() * (1.0 + t.cos())).collect();
+    let col = droplet::table::TableColumn::phase_only(550.0, theta, phase, 1.0);
+    let z = PhaseSampler::new(&col).unwrap();
+    let (t, q) = z.sample_theta(0.0);
+    assert!(t > 1e-162 && t < 1e-161, "θ = {t}");
+    assert!(q > 0.0 && q == z.theta_pdf(t), "q = {q}");
+}
