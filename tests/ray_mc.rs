@@ -327,3 +327,40 @@ fn throughput_report() {
         r.rays_lost
     );
 }
+
+/// `--orders` for the ray histogram: the cut keeps the random streams (every ray is traced
+/// as before), so with the same seed each bucket holds at most the uncut count, and the rays
+/// it leaves out are exactly the difference; their share matches geometric optics' closed
+/// form Σ_{p>P} ε_p² = (1 − R)R^P, integrated over incidence and averaged over polarisation
+/// (`Geometric::truncated_fraction`), within 3 binomial standard errors.
+#[test]
+fn max_order_cuts_the_histogram_as_geometric_optics_does() {
+    let drop = Droplet::new(100.0, 550.0, Complex64::new(1.333, 0.0)).unwrap();
+    let rays = 2_000_000;
+    let all = RayMc::new(rays, 360, 11, Polarisation::Unpolarised)
+        .unwrap()
+        .run(&drop)
+        .unwrap();
+    let cut = RayMc::new(rays, 360, 11, Polarisation::Unpolarised)
+        .unwrap()
+        .with_max_order(3)
+        .unwrap()
+        .run(&drop)
+        .unwrap();
+    assert_eq!(all.rays_beyond_max_order, 0);
+    assert_eq!(
+        (cut.rays_absorbed, cut.rays_lost),
+        (all.rays_absorbed, all.rays_lost)
+    );
+    assert!(cut.counts.iter().zip(&all.counts).all(|(c, a)| c <= a));
+    let sum = |r: &RayMcResult| r.counts.iter().sum::<u64>();
+    assert_eq!(sum(&all), sum(&cut) + cut.rays_beyond_max_order);
+    let f = cut.rays_beyond_max_order as f64 / rays as f64;
+    let want = Geometric::new(3, GeometricTerms::NONE)
+        .unwrap()
+        .truncated_fraction(&drop)
+        .unwrap();
+    let se = (want * (1.0 - want) / rays as f64).sqrt();
+    assert!((f - want).abs() < 3.0 * se, "{f} against {want} ± {se}");
+    assert!(RayMc::default().with_max_order(1002).is_err());
+}

@@ -528,9 +528,11 @@ pub struct ModelArgs {
     /// geometric-interference, ray-mc.
     #[arg(long, default_value = "mie", value_name = "MODEL")]
     pub model: String,
-    /// Highest geometric order P summed by geometric, geometric-interference and airy.
-    #[arg(long, default_value = "10", value_name = "P")]
-    pub orders: String,
+    /// Highest ray order P (p chords inside the drop; 2 primary bow, 3 secondary): summed by
+    /// geometric, geometric-interference and airy (default 10), counted by ray-mc (default
+    /// every order). A scene of bows needs 3; each order costs ray models more than the last.
+    #[arg(long, value_name = "P")]
+    pub orders: Option<String>,
     /// Rays for ray-mc (per polarisation).
     #[arg(long, default_value = "1000000", value_name = "N")]
     pub rays: String,
@@ -549,8 +551,14 @@ impl ModelArgs {
     /// The model the flags name, its settings checked (ray-mc with `default_buckets` unless
     /// --buckets gives them).
     pub fn spec(&self, default_buckets: usize) -> Result<ModelSpec, CliError> {
+        let given = || -> Result<Option<u32>, CliError> {
+            self.orders
+                .as_deref()
+                .map(|s| Ok(whole("--orders", s, Range::closed(0.0, 1000.0))? as u32))
+                .transpose()
+        };
         let orders = || -> Result<u32, CliError> {
-            Ok(whole("--orders", &self.orders, Range::closed(0.0, 1000.0))? as u32)
+            Ok(given()?.unwrap_or(droplet::scatter::model::DEFAULT_MAX_ORDER))
         };
         let spec = match self.model.trim() {
             "mie" => ModelSpec::Mie,
@@ -570,6 +578,7 @@ impl ModelArgs {
                     None => default_buckets,
                 },
                 seed: whole("--seed", &self.seed, SEEDS)?,
+                max_order: given()?,
             },
             other => match other.strip_prefix("debye:") {
                 Some(p) => ModelSpec::Debye {

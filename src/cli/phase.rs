@@ -98,7 +98,14 @@ fn model(a: &PhaseArgs) -> Result<Model, CliError> {
             rays,
             buckets,
             seed,
-        } => Model::RayMc(RayMc::new(rays, buckets, seed, Polarisation::Perp).map_err(lib)?),
+            max_order,
+        } => {
+            let r = RayMc::new(rays, buckets, seed, Polarisation::Perp).map_err(lib)?;
+            Model::RayMc(match max_order {
+                Some(p) => r.with_max_order(p).map_err(lib)?,
+                None => r,
+            })
+        }
         _ => Model::Analytic(spec.build().map_err(lib)?),
     })
 }

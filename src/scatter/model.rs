@@ -236,6 +236,9 @@ pub enum ModelSpec {
         buckets: usize,
         /// The seed of its random streams.
         seed: u64,
+        /// The highest order counted (`None`: every order, as the paper traces them).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_order: Option<u32>,
     },
 }
 
@@ -273,12 +276,14 @@ impl ModelSpec {
                 rays,
                 buckets,
                 seed,
-            } => Box::new(ray_mc::RayMc::new(
-                rays,
-                buckets,
-                seed,
-                ray_mc::Polarisation::Unpolarised,
-            )?),
+                max_order,
+            } => {
+                let r = ray_mc::RayMc::new(rays, buckets, seed, ray_mc::Polarisation::Unpolarised)?;
+                Box::new(match max_order {
+                    Some(p) => r.with_max_order(p)?,
+                    None => r,
+                })
+            }
         })
     }
 
@@ -297,14 +302,20 @@ impl ModelSpec {
                 rays,
                 buckets,
                 seed,
-            } => v.extend([
-                "--rays".into(),
-                rays.to_string(),
-                "--buckets".into(),
-                buckets.to_string(),
-                "--seed".into(),
-                seed.to_string(),
-            ]),
+                max_order,
+            } => {
+                v.extend([
+                    "--rays".into(),
+                    rays.to_string(),
+                    "--buckets".into(),
+                    buckets.to_string(),
+                    "--seed".into(),
+                    seed.to_string(),
+                ]);
+                if let Some(p) = max_order {
+                    v.extend(["--orders".into(), p.to_string()]);
+                }
+            }
         }
         v
     }
@@ -363,6 +374,13 @@ mod tests {
                 rays: 1000,
                 buckets: 3600,
                 seed: 1,
+                max_order: None,
+            },
+            ModelSpec::RayMc {
+                rays: 1000,
+                buckets: 3600,
+                seed: 1,
+                max_order: Some(3),
             },
         ];
         for s in specs {
@@ -378,10 +396,21 @@ mod tests {
             ModelSpec::RayMc {
                 rays: 10,
                 buckets: 20,
-                seed: 3
+                seed: 3,
+                max_order: None,
             }
             .to_string(),
             "--model ray-mc --rays 10 --buckets 20 --seed 3"
+        );
+        assert_eq!(
+            ModelSpec::RayMc {
+                rays: 10,
+                buckets: 20,
+                seed: 3,
+                max_order: Some(3),
+            }
+            .to_string(),
+            "--model ray-mc --rays 10 --buckets 20 --seed 3 --orders 3"
         );
         let e = ModelSpec::Geometric { max_order: 1 << 30 }
             .build()

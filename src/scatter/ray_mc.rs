@@ -68,6 +68,9 @@ use crate::scatter::model::{
 /// Internal reflections after which a ray is abandoned and counted as lost.
 pub const MAX_INTERNAL_BOUNCES: u32 = 1000;
 
+/// The highest order a ray can leave with (p = internal reflections + 1): every order.
+pub const ALL_ORDERS: u32 = MAX_INTERNAL_BOUNCES + 1;
+
 /// Rays per chunk, the unit of the random streams and of parallel work.
 pub const CHUNK_RAYS: u64 = 1 << 16;
 
@@ -96,6 +99,7 @@ pub struct RayMc {
     buckets: usize,
     seed: u64,
     polarisation: Polarisation,
+    max_order: u32,
 }
 
 impl Default for RayMc {
@@ -106,6 +110,7 @@ impl Default for RayMc {
             buckets: 1800,
             seed: 0,
             polarisation: Polarisation::Unpolarised,
+            max_order: ALL_ORDERS,
         }
     }
 }
@@ -137,15 +142,21 @@ pub struct RayMcResult {
     pub rays_absorbed: u64,
     /// Rays abandoned after [`MAX_INTERNAL_BOUNCES`] internal reflections.
     pub rays_lost: u64,
+    /// Rays that left with an order p above [`RayMc::max_order`] (p = 0 for the external
+    /// reflection, internal reflections + 1 after a refraction out): traced like every
+    /// other ray, so the random streams do not depend on the cut, and left out of the
+    /// histogram. 0 with every order.
+    pub rays_beyond_max_order: u64,
     /// The mean cos θ of the scattered rays (the asymmetry parameter g of the histogram's
     /// phase function, computed from the exact exit directions, not the buckets).
     pub mean_cos: f64,
 }
 
 impl RayMcResult {
-    /// Rays that left the drop: N − absorbed − lost.
+    /// Rays that left the drop with an order counted: N − absorbed − lost − beyond the
+    /// highest order.
     pub fn rays_scattered(&self) -> u64 {
-        self.rays - self.rays_absorbed - self.rays_lost
+        self.rays - self.rays_absorbed - self.rays_lost - self.rays_beyond_max_order
     }
 
     /// The bucket index that contains cos θ (cos θ = 1 falls in the last bucket).
@@ -186,7 +197,28 @@ impl RayMc {
             buckets,
             seed,
             polarisation,
+            max_order: ALL_ORDERS,
         })
+    }
+
+    /// The same settings counting only the rays that leave with order p ≤ `max_order`
+    /// (≤ [`ALL_ORDERS`]), as the geometric models' P: the others are traced and counted in
+    /// [`RayMcResult::rays_beyond_max_order`].
+    pub fn with_max_order(mut self, max_order: u32) -> Result<Self> {
+        if max_order > ALL_ORDERS {
+            return Err(Error::OutOfRange {
+                name: "max_order",
+                value: f64::from(max_order),
+                range: Range::closed(0.0, f64::from(ALL_ORDERS)),
+            });
+        }
+        self.max_order = max_order;
+        Ok(self)
+    }
+
+    /// The highest order counted ([`ALL_ORDERS`] unless [`Self::with_max_order`] set it).
+    pub fn max_order(&self) -> u32 {
+        self.max_order
     }
 
     /// The number of rays.
@@ -233,25 +265,26 @@ impl RayMc {
                     self.polarisation,
                     chunk_stream(self.seed, c),
                     count,
-                    nb,
+                    (nb, self.max_order),
                 )
             })
             .collect();
         let mut counts = vec![0u64; nb];
-        let (mut absorbed, mut lost, mut cos_sum) = (0u64, 0u64, 0.0f64);
+        let (mut absorbed, mut lost, mut beyond, mut cos_sum) = (0u64, 0u64, 0u64, 0.0f64);
         for ch in &partial {
             for (a, b) in counts.iter_mut().zip(&ch.counts) {
                 *a += b;
             }
             absorbed += ch.absorbed;
             lost += ch.lost;
+            beyond += ch.beyond;
             cos_sum += ch.cos_sum;
         }
         let edges: Vec<f64> = (0..=nb)
             .map(|j| -1.0 + 2.0 * j as f64 / nb as f64)
             .collect();
         let n_rays = self.rays as f64;
-        let scattered = self.rays - absorbed - lost;
+        let scattered = self.rays - absorbed - lost - beyond;
         let ns = scattered.max(1) as f64;
         let d_omega = 2.0 * PI * 2.0 / nb as f64;
         let phase_per_sr = counts.iter().map(|&c| c as f64 / (ns * d_omega)).collect();
@@ -280,6 +313,7 @@ impl RayMc {
             rays: self.rays,
             rays_absorbed: absorbed,
             rays_lost: lost,
+            rays_beyond_max_order: beyond,
             mean_cos: if scattered > 0 { cos_sum / ns } else { 0.0 },
         })
     }
@@ -289,6 +323,7 @@ struct Chunk {
     counts: Vec<u64>,
     absorbed: u64,
     lost: u64,
+    beyond: u64,
     cos_sum: f64,
 }
 
@@ -345,12 +380,13 @@ fn trace_chunk(
     pol: Polarisation,
     mut rng: Pcg64Mcg,
     count: u64,
-    buckets: usize,
+    (buckets, max_order): (usize, u32),
 ) -> Chunk {
     let mut out = Chunk {
         counts: vec![0; buckets],
         absorbed: 0,
         lost: 0,
+        beyond: 0,
         cos_sum: 0.0,
     };
     for _ in 0..count {
@@ -371,6 +407,8 @@ fn trace_chunk(
         // First interaction, from air: outward normal = pos, cos θᵢ = −d · pos.
         let c1 = (-dot(d, pos)).clamp(0.0, 1.0);
         let (r, c2) = reflectance(1.0, n, c1, perp);
+        // The order the ray leaves with: 0 reflected outside, internal reflections + 1.
+        let mut order = 0u32;
         let out_dir = if rng.random::<f64>() < r {
             Some(reflect(d, pos))
         } else {
@@ -397,11 +435,14 @@ fn trace_chunk(
                     }
                     d = normalise(reflect(d, inward));
                 } else {
+                    order = bounces + 1;
                     break Some(refract(d, inward, n, ci, ct));
                 }
             }
         };
-        if let Some(e) = out_dir {
+        if out_dir.is_some() && order > max_order {
+            out.beyond += 1;
+        } else if let Some(e) = out_dir {
             let mu = e[2].clamp(-1.0, 1.0);
             out.counts[bucket_index(mu, buckets)] += 1;
             out.cos_sum += mu;
@@ -435,8 +476,8 @@ impl ScatteringModel for RayMc {
     }
 
     /// From one run of the configured polarisation: q_ext = 1 (the projected disc, no
-    /// diffraction), q_abs = absorbed/N, q_sca = scattered/N = 1 − q_abs − lost/N,
-    /// g = the mean cos θ of the scattered rays.
+    /// diffraction), q_abs = absorbed/N, q_sca = scattered/N = 1 − q_abs − (lost + beyond
+    /// the highest order)/N, g = the mean cos θ of the scattered rays.
     fn efficiencies(&self, drop: &Droplet) -> Result<ModelEfficiencies> {
         let r = self.run(drop)?;
         let n = r.rays as f64;

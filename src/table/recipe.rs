@@ -296,6 +296,7 @@ mod tests {
                 rays: 10,
                 buckets: 20,
                 seed: 3,
+                max_order: Some(3),
             },
             ..TableRecipe::mono_mie(10.0, &[550.0])
         };
