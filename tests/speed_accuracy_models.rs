@@ -171,7 +171,11 @@ fn find<'a>(r: &'a ModelStudyResult, want: &dyn Fn(&Setting) -> bool) -> Vec<&'a
 }
 
 fn analytic(r: &ModelStudyResult, family: Family, radii: Option<usize>) -> &ModelPoint {
-    let want = Setting::Analytic { family, radii };
+    let want = Setting::Analytic {
+        family,
+        radii,
+        orders: None,
+    };
     find(r, &|s| *s == want)
         .first()
         .copied()
@@ -439,6 +443,7 @@ fn bad_settings_are_errors_not_panics() {
         ModelStudy {
             points: vec![Setting::Analytic {
                 family: Family::Mie,
+                orders: None,
                 radii: Some(0),
             }],
             ..base.clone()

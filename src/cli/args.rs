@@ -530,7 +530,8 @@ pub struct ModelArgs {
     pub model: String,
     /// Highest ray order P (p chords inside the drop; 2 primary bow, 3 secondary): summed by
     /// geometric, geometric-interference and airy (default 10), counted by ray-mc (default
-    /// every order). A scene of bows needs 3; each order costs ray models more than the last.
+    /// every order). Each order costs the ray models more than the last; orders 4–10 still
+    /// change a rain bow's colour by about 1 ΔE (`droplet plan` weighs 3 and 10).
     #[arg(long, value_name = "P")]
     pub orders: Option<String>,
     /// Rays for ray-mc (per polarisation).

@@ -77,7 +77,7 @@ enum Command {
     /// --distribution averages over drop sizes as `droplet table` does (perp and par become
     /// ⟨dσ/dΩ⟩ over the mean a²); --json also reports `seconds`, the model evaluation alone.
     /// The ray models find their ray branches once per wavelength for all radii, so a
-    /// distribution costs them little more than one drop; --orders 3 is what a bow needs.
+    /// distribution costs them little more than one drop; a lower --orders is cheaper still.
     ///
     /// Example: droplet phase --model airy --radius-um 500 --wavelengths-nm 450,550,650 --angles-deg 136:142:0.1
     Phase(phase::PhaseArgs),

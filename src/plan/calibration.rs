@@ -63,6 +63,7 @@ impl Calibration {
                 .map(|c| Setting::Analytic {
                     family: c.model,
                     radii: c.radii,
+                    orders: c.orders,
                 })
                 .collect(),
             ..ModelStudy::default()

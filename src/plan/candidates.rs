@@ -37,23 +37,30 @@ impl Target {
     }
 }
 
-/// One setting the planner may choose: a model and how many radii of the distribution it
-/// averages (`None`: one drop of the median radius). Every candidate is seen under the
-/// sun's disc at the reference's wavelengths, as the reference is.
+/// One setting the planner may choose: a model, how many radii of the distribution it
+/// averages (`None`: one drop of the median radius) and, for the ray models and Airy, the
+/// highest ray order. Every candidate is seen under the sun's disc at the reference's
+/// wavelengths, as the reference is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct Candidate {
     /// The model.
     pub model: Family,
     /// Radii of the size average, `None` for monodisperse.
     pub radii: Option<usize>,
+    /// The highest ray order P (`None` for Mie, which has none to cut).
+    pub orders: Option<u32>,
 }
 
 impl Candidate {
     /// The setting in words.
     pub fn describe(&self) -> String {
+        let orders = self
+            .orders
+            .map(|p| format!(", orders 0–{p}"))
+            .unwrap_or_default();
         match self.radii {
-            Some(n) => format!("{} {n} radii", self.model.name()),
-            None => format!("{} monodisperse", self.model.name()),
+            Some(n) => format!("{} {n} radii{orders}", self.model.name()),
+            None => format!("{} monodisperse{orders}", self.model.name()),
         }
     }
 }
@@ -67,6 +74,11 @@ pub fn mie_radii(reference_radii: usize) -> Vec<usize> {
 }
 /// Radius counts weighed for the ray models and Airy (smooth in r, so fewer suffice).
 pub const RAY_RADII: [usize; 3] = [4, 8, 16];
+/// Highest ray orders weighed for the ray models and Airy: 3 (the primary and secondary
+/// bows; each further order costs more than the last) and the default 10. What orders 4–10
+/// add to the bow (order 6 has a bow at 129°) is measured by the calibration, not assumed:
+/// about 1 ΔE for rain.
+pub const RAY_ORDERS: [u32; 2] = [3, 10];
 
 /// Every candidate, the cheapest kinds first: each model monodisperse and at its counts
 /// (Mie's from [`mie_radii`]).
@@ -79,11 +91,23 @@ pub fn all(reference_radii: usize) -> Vec<Candidate> {
         (Family::Geometric, &RAY_RADII[..]),
         (Family::GeometricInterference, &RAY_RADII[..]),
     ] {
-        v.push(Candidate { model, radii: None });
-        v.extend(counts.iter().map(|&n| Candidate {
-            model,
-            radii: Some(n),
-        }));
+        let orders: Vec<Option<u32>> = if model == Family::Mie {
+            vec![None]
+        } else {
+            RAY_ORDERS.iter().map(|&p| Some(p)).collect()
+        };
+        for &o in &orders {
+            v.push(Candidate {
+                model,
+                radii: None,
+                orders: o,
+            });
+            v.extend(counts.iter().map(|&n| Candidate {
+                model,
+                radii: Some(n),
+                orders: o,
+            }));
+        }
     }
     v
 }

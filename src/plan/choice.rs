@@ -2,7 +2,7 @@
 //! its `droplet table` arguments, and its verification.
 
 use crate::error::{Error, Result};
-use crate::speed_accuracy::models::{Family, GEOMETRIC_MAX_ORDER, ModelPoint};
+use crate::speed_accuracy::models::{Family, ModelPoint};
 
 use super::calibration::{Calibration, FULL_WAVELENGTHS};
 use super::candidates::{Candidate, Target};
@@ -132,14 +132,14 @@ impl Weighed {
     }
 }
 
-fn table_args(scene: &SceneSpec, model: Family, radii: Option<usize>) -> Vec<String> {
+fn table_args(scene: &SceneSpec, c: &Candidate) -> Vec<String> {
     let (a, b, s) = FULL_WAVELENGTHS;
-    let mut v: Vec<String> = vec!["--model".into(), model.name().into()];
-    if model != Family::Mie {
-        v.extend(["--orders".into(), GEOMETRIC_MAX_ORDER.to_string()]);
+    let mut v: Vec<String> = vec!["--model".into(), c.model.name().into()];
+    if let Some(p) = c.orders {
+        v.extend(["--orders".into(), p.to_string()]);
     }
     v.extend(["--radius-um".into(), scene.radius_um.to_string()]);
-    match radii {
+    match c.radii {
         Some(n) => v.extend([
             "--distribution".into(),
             scene.distribution_arg(),
@@ -198,15 +198,18 @@ impl Calibrated {
                 model: c.model,
                 radii: c.radii,
                 radius_rule: "gauss",
-                orders: (c.model != Family::Mie).then_some(GEOMETRIC_MAX_ORDER),
+                orders: c.orders,
                 sun: "disc",
                 wavelengths_nm: format!("{a}:{b}:{s}"),
             },
-            table_args: table_args(&self.scene, c.model, c.radii),
+            table_args: table_args(&self.scene, &c),
             reference_args: table_args(
                 &self.scene,
-                Family::Mie,
-                Some(self.scene.scene.reference_radii()),
+                &Candidate {
+                    model: Family::Mie,
+                    radii: Some(self.scene.scene.reference_radii()),
+                    orders: None,
+                },
             ),
             window_deg: [lo, hi],
             predicted: Predicted {
@@ -227,6 +230,7 @@ impl Plan {
         let c = Candidate {
             model: self.choice.model,
             radii: self.choice.radii,
+            orders: self.choice.orders,
         };
         let r = settings.run(&self.scene, &[c], progress)?;
         let (reference, chosen) = match r.points.as_slice() {

@@ -142,7 +142,7 @@ impl ModelStudy {
         // The reference: its intensities and Q_sca per wavelength.
         let reference = analytic(Family::Mie, Some(self.reference_radii));
         let t0 = Instant::now();
-        let ref_raw = ctx.analytic(Family::Mie, Some(self.reference_radii))?;
+        let ref_raw = ctx.analytic(Family::Mie, Some(self.reference_radii), None)?;
         let ref_seconds = t0.elapsed().as_secs_f64();
         let q_ref: Vec<f64> = ref_raw
             .iter()
@@ -194,9 +194,13 @@ impl ModelStudy {
         for (k, s) in self.points.iter().enumerate() {
             let t = Instant::now();
             let (view, seconds) = match *s {
-                Setting::Analytic { family, radii } => {
+                Setting::Analytic {
+                    family,
+                    radii,
+                    orders,
+                } => {
                     let raw: Vec<Vec<f64>> = ctx
-                        .analytic(family, radii)?
+                        .analytic(family, radii, orders)?
                         .into_iter()
                         .map(|(i, _)| i)
                         .collect();
@@ -223,7 +227,7 @@ impl ModelStudy {
             let n2 = 2 * self.reference_radii;
             let t = Instant::now();
             let raw: Vec<Vec<f64>> = ctx
-                .analytic(Family::Mie, Some(n2))?
+                .analytic(Family::Mie, Some(n2), None)?
                 .into_iter()
                 .map(|(i, _)| i)
                 .collect();

@@ -90,8 +90,13 @@ impl Context {
     }
 
     /// Ī(θ) = ⟨dσ/dΩ⟩/⟨a²⟩ (unpolarised, |S|²/x² units) and Q̄_sca per wavelength.
-    pub(super) fn analytic(&self, family: Family, radii: Option<usize>) -> Result<Vec<Column>> {
-        let model = family.model()?;
+    pub(super) fn analytic(
+        &self,
+        family: Family,
+        radii: Option<usize>,
+        orders: Option<u32>,
+    ) -> Result<Vec<Column>> {
+        let model = family.model(orders)?;
         let (dist, n) = match radii {
             Some(n) => (self.dist, n),
             None => (

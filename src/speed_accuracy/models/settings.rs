@@ -40,17 +40,17 @@ impl Family {
         }
     }
 
-    pub(super) fn model(self) -> Result<Box<dyn ScatteringModel>> {
+    /// The model, the ray models and Airy with orders 0..=`orders` (default
+    /// [`GEOMETRIC_MAX_ORDER`]; Mie has no orders to cut).
+    pub(super) fn model(self, orders: Option<u32>) -> Result<Box<dyn ScatteringModel>> {
+        let p = orders.unwrap_or(GEOMETRIC_MAX_ORDER);
         Ok(match self {
             Family::Mie => Box::new(MieModel),
-            Family::Airy => Box::new(AiryModel::new(GEOMETRIC_MAX_ORDER)?),
-            Family::Geometric => {
-                Box::new(Geometric::new(GEOMETRIC_MAX_ORDER, GeometricTerms::ALL)?)
+            Family::Airy => Box::new(AiryModel::new(p)?),
+            Family::Geometric => Box::new(Geometric::new(p, GeometricTerms::ALL)?),
+            Family::GeometricInterference => {
+                Box::new(GeometricInterference::new(p, GeometricTerms::ALL)?)
             }
-            Family::GeometricInterference => Box::new(GeometricInterference::new(
-                GEOMETRIC_MAX_ORDER,
-                GeometricTerms::ALL,
-            )?),
         })
     }
 }
@@ -66,6 +66,10 @@ pub enum Setting {
         family: Family,
         /// Radii of the size average; `None` for monodisperse.
         radii: Option<usize>,
+        /// The highest ray order of the ray models and Airy (`None`:
+        /// [`GEOMETRIC_MAX_ORDER`]).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        orders: Option<u32>,
     },
     /// A Lorenz–Mie droplet table as a renderer reads it: size-averaged over `radii` radii,
     /// the sun's disc, the adaptive grid of `tolerance` (∫|p − p̂| dΩ), linear interpolation.
@@ -158,7 +162,11 @@ pub struct ModelStudy {
 }
 
 pub(super) fn analytic(family: Family, radii: Option<usize>) -> Setting {
-    Setting::Analytic { family, radii }
+    Setting::Analytic {
+        family,
+        radii,
+        orders: None,
+    }
 }
 
 /// Mie at each of `mie_radii` and monodisperse; Airy, geometric and geometric with
