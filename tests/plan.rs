@@ -77,6 +77,23 @@ fn json_has_the_issue_shape_and_table_args_are_table_flags() {
     let candidates = v["candidates"].as_array().unwrap();
     assert!(candidates.len() >= 10, "{}", candidates.len());
     assert!(candidates.iter().all(|c| c["setting"].is_string()));
+    // Airy and the ray models are weighed at orders 0–3 and 0–10, Mie with none.
+    for model in ["airy", "geometric", "geometric-interference"] {
+        for p in [3, 10] {
+            assert!(
+                candidates
+                    .iter()
+                    .any(|c| c["model"] == model && c["orders"] == p),
+                "{model} at orders {p} missing"
+            );
+        }
+    }
+    assert!(
+        candidates
+            .iter()
+            .filter(|c| c["model"] == "mie")
+            .all(|c| c["orders"].is_null())
+    );
 }
 
 /// The verification, on the quick settings: the chosen setting and the reference are both
