@@ -16,6 +16,7 @@ use droplet::scatter::distribution::SizeDistribution;
 use droplet::scatter::geometric::{Geometric, GeometricInterference, GeometricTerms};
 use droplet::scatter::model::{Droplet, MieModel, ScatteringModel};
 use droplet::scatter::ray_mc::{Polarisation, RayMc};
+use droplet::scatter::size_sum::SizeJob;
 use droplet::water::{IndexModel, Water};
 
 fn drop() -> Droplet {
@@ -92,7 +93,13 @@ fn size_sums(c: &mut Criterion) {
             b.iter(|| {
                 black_box(
                     model
-                        .size_sum(quad.radii_um(), quad.weights(), 550.0, m, Some(&theta))
+                        .size_sum(&SizeJob {
+                            radii_um: quad.radii_um(),
+                            weights: quad.weights(),
+                            wavelength_nm: 550.0,
+                            m,
+                            theta_rad: Some(&theta),
+                        })
                         .unwrap(),
                 )
             })
@@ -104,7 +111,13 @@ fn size_sums(c: &mut Criterion) {
             b.iter(|| {
                 black_box(
                     model
-                        .size_sum(&[500.0], &[1.0], 550.0, m, Some(&theta))
+                        .size_sum(&SizeJob {
+                            radii_um: &[500.0],
+                            weights: &[1.0],
+                            wavelength_nm: 550.0,
+                            m,
+                            theta_rad: Some(&theta),
+                        })
                         .unwrap(),
                 )
             })

@@ -731,7 +731,7 @@ fn sweep_matches_the_per_angle_oracle() {
 #[test]
 fn size_sum_matches_the_per_radius_sum() {
     use droplet::scatter::distribution::SizeDistribution;
-    use droplet::scatter::size_sum::size_sum_by_radius;
+    use droplet::scatter::size_sum::{SizeJob, size_sum_by_radius};
     let theta: Vec<f64> = (0..=1800).map(|i| PI * i as f64 / 1800.0).collect();
     let quad = SizeDistribution::parse("lognormal:0.1", 500.0)
         .unwrap()
@@ -745,8 +745,15 @@ fn size_sum_matches_the_per_radius_sum() {
     ] {
         let g = Geometric::new(orders, GeometricTerms::ALL).unwrap();
         for angles in [Some(&theta[..]), None] {
-            let fast = g.size_sum(radii, weights, 550.0, m, angles).unwrap();
-            let slow = size_sum_by_radius(&g, radii, weights, 550.0, m, angles).unwrap();
+            let job = SizeJob {
+                radii_um: radii,
+                weights,
+                wavelength_nm: 550.0,
+                m,
+                theta_rad: angles,
+            };
+            let fast = g.size_sum(&job).unwrap();
+            let slow = size_sum_by_radius(&g, &job).unwrap();
             let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs());
             for (j, t) in theta.iter().enumerate().take(fast.perp.len()) {
                 assert!(

@@ -183,10 +183,15 @@ mod tests {
         // The size sum over 8 radii against the per-radius default.
         let radii = [400.0, 430.0, 460.0, 490.0, 510.0, 540.0, 570.0, 600.0];
         let weights = [0.05, 0.1, 0.15, 0.2, 0.2, 0.15, 0.1, 0.05];
-        let fast = model
-            .size_sum(&radii, &weights, 550.0, m, Some(&theta))
-            .unwrap();
-        let slow = size_sum_by_radius(&model, &radii, &weights, 550.0, m, Some(&theta)).unwrap();
+        let job = crate::scatter::size_sum::SizeJob {
+            radii_um: &radii,
+            weights: &weights,
+            wavelength_nm: 550.0,
+            m,
+            theta_rad: Some(&theta),
+        };
+        let fast = model.size_sum(&job).unwrap();
+        let slow = size_sum_by_radius(&model, &job).unwrap();
         for j in 0..theta.len() {
             let close = |u: f64, v: f64| (u - v).abs() <= 1e-9 * u.abs().max(v.abs());
             assert!(close(fast.perp[j], slow.perp[j]) && close(fast.par[j], slow.par[j]));
@@ -381,15 +386,11 @@ impl super::model::ScatteringModel for AiryModel {
 
     fn size_sum(
         &self,
-        radii_um: &[f64],
-        weights: &[f64],
-        wavelength_nm: f64,
-        m: num_complex::Complex64,
-        theta_rad: Option<&[f64]>,
+        job: &crate::scatter::size_sum::SizeJob,
     ) -> Result<crate::scatter::size_sum::SizeSum> {
-        let drops = super::geometric::Drops::new(radii_um, weights, wavelength_nm, m)?;
+        let drops = super::geometric::Drops::new(job)?;
         let mut sum = self.geometric.geometric_size_sum(&drops, None, &[], true)?;
-        if let Some(theta_rad) = theta_rad {
+        if let Some(theta_rad) = job.theta_rad {
             super::model::check_angles(theta_rad)?;
             (sum.perp, sum.par) = self.intensity_sum(&drops, theta_rad)?;
         }

@@ -75,8 +75,7 @@ use crate::quadrature::adaptive::adaptive_gauss_legendre;
 use crate::scatter::model::{
     Droplet, Intensities, ModelEfficiencies, ScatteringModel, check_angles,
 };
-use crate::scatter::size_sum::SizeSum;
-use num_complex::Complex64;
+use crate::scatter::size_sum::{SizeJob, SizeSum};
 
 /// The largest order P accepted anywhere in this module. Evaluating order p costs O(p) (its
 /// deviation winds ≈ 0.27 p times around the circle), so a model with P orders costs O(P²)
@@ -696,18 +695,11 @@ impl ScatteringModel for Geometric {
 
     /// The ray branches once for every radius (module `sizes`): Σ w a² I over the radii
     /// equal to the per-radius sum to rounding (tested against it).
-    fn size_sum(
-        &self,
-        radii_um: &[f64],
-        weights: &[f64],
-        wavelength_nm: f64,
-        m: Complex64,
-        theta_rad: Option<&[f64]>,
-    ) -> Result<SizeSum> {
-        let drops = sizes::Drops::new(radii_um, weights, wavelength_nm, m)?;
+    fn size_sum(&self, job: &SizeJob) -> Result<SizeSum> {
+        let drops = sizes::Drops::new(job)?;
         check_drop(&drops.drops[0])?;
         let orders: Vec<u32> = (0..=self.max_order).collect();
-        self.geometric_size_sum(&drops, theta_rad, &orders, true)
+        self.geometric_size_sum(&drops, job.theta_rad, &orders, true)
     }
 }
 

@@ -139,15 +139,8 @@ pub trait ScatteringModel: Send + Sync {
     /// of ([`SizeSum`](super::size_sum::SizeSum)). The default evaluates one radius after
     /// another ([`size_sum_by_radius`](super::size_sum::size_sum_by_radius)); a model whose
     /// angular work does not depend on the radius overrides it to do that work once.
-    fn size_sum(
-        &self,
-        radii_um: &[f64],
-        weights: &[f64],
-        wavelength_nm: f64,
-        m: Complex64,
-        theta_rad: Option<&[f64]>,
-    ) -> Result<super::size_sum::SizeSum> {
-        super::size_sum::size_sum_by_radius(self, radii_um, weights, wavelength_nm, m, theta_rad)
+    fn size_sum(&self, job: &super::size_sum::SizeJob) -> Result<super::size_sum::SizeSum> {
+        super::size_sum::size_sum_by_radius(self, job)
     }
 }
 

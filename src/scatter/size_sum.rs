@@ -25,6 +25,22 @@ pub const CHUNK_RADII: usize = 8;
 /// The most parallel work items (each holds a partial sum per angle).
 pub const MAX_CHUNKS: usize = 256;
 
+/// What a size sum is asked for: drops of radii aᵢ (µm) with weights wᵢ at one wavelength
+/// and index, and the angles of the intensities (`None`: the efficiencies alone).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SizeJob<'a> {
+    /// The radii aᵢ in µm.
+    pub radii_um: &'a [f64],
+    /// Their weights wᵢ (one per radius).
+    pub weights: &'a [f64],
+    /// The vacuum wavelength in nm.
+    pub wavelength_nm: f64,
+    /// The relative index, the same for every radius.
+    pub m: Complex64,
+    /// Scattering angles in [0, π], or `None`.
+    pub theta_rad: Option<&'a [f64]>,
+}
+
 /// Σᵢ wᵢ aᵢ² times each quantity over radii aᵢ (µm) with weights wᵢ: intensities per angle
 /// and polarisation in µm² sr⁻¹ (|S|²/x² × a²), and the efficiencies (µm²). An efficiency
 /// is `None` once any radius lacks it.
@@ -108,12 +124,15 @@ pub fn check_radii(radii_um: &[f64], weights: &[f64]) -> Result<()> {
 /// any number of threads).
 pub fn size_sum_by_radius<M: ScatteringModel + ?Sized>(
     model: &M,
-    radii_um: &[f64],
-    weights: &[f64],
-    wavelength_nm: f64,
-    m: Complex64,
-    theta_rad: Option<&[f64]>,
+    job: &SizeJob,
 ) -> Result<SizeSum> {
+    let SizeJob {
+        radii_um,
+        weights,
+        wavelength_nm,
+        m,
+        theta_rad,
+    } = *job;
     check_radii(radii_um, weights)?;
     let n_angles = theta_rad.map_or(0, <[f64]>::len);
     // The chunking depends on the count only, never on the threads.

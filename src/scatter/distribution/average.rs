@@ -7,7 +7,7 @@ use num_complex::Complex64;
 use super::{RadiusQuadrature, SizeDistribution};
 use crate::error::Result;
 use crate::scatter::model::{Droplet, ScatteringModel, check_angles};
-use crate::scatter::size_sum::SizeSum;
+use crate::scatter::size_sum::{SizeJob, SizeSum};
 
 /// The number-weighted mean scattering of one drop of a distribution at one wavelength,
 /// from [`size_average`].
@@ -113,7 +113,13 @@ fn accumulate(
     m: Complex64,
     theta_rad: Option<&[f64]>,
 ) -> Result<SizeSum> {
-    model.size_sum(quad.radii_um(), quad.weights(), wavelength_nm, m, theta_rad)
+    model.size_sum(&SizeJob {
+        radii_um: quad.radii_um(),
+        weights: quad.weights(),
+        wavelength_nm,
+        m,
+        theta_rad,
+    })
 }
 
 /// [`size_average`] with the radii placed by `rule`. With [`RadiusRule::EqualArea`] the

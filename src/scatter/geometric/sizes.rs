@@ -12,14 +12,13 @@
 
 use std::f64::consts::PI;
 
-use num_complex::Complex64;
 use rayon::prelude::*;
 
 use super::rays::Optics;
 use super::{Geometric, ascending, averages_around, diffraction_intensity, rainbow_angle_rad};
 use crate::error::Result;
 use crate::scatter::model::{Droplet, check_angles};
-use crate::scatter::size_sum::{SizeSum, check_radii};
+use crate::scatter::size_sum::{SizeJob, SizeSum, check_radii};
 
 /// Terms of the absorption's Taylor series (its remainder (κp)^{N+1}/(N+1)! ≤ 1/19! for
 /// κp ≤ 1, below 10⁻¹⁶ of the sum, whose terms alternate and never exceed e^{κp} ≤ e of it).
@@ -32,12 +31,14 @@ pub(crate) struct Drops {
 }
 
 impl Drops {
-    pub(crate) fn new(
-        radii_um: &[f64],
-        weights: &[f64],
-        wavelength_nm: f64,
-        m: Complex64,
-    ) -> Result<Self> {
+    pub(crate) fn new(job: &SizeJob) -> Result<Self> {
+        let SizeJob {
+            radii_um,
+            weights,
+            wavelength_nm,
+            m,
+            ..
+        } = *job;
         check_radii(radii_um, weights)?;
         let drops = radii_um
             .iter()
