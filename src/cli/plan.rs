@@ -2,6 +2,7 @@
 
 use clap::Args;
 use droplet::plan::{Calibration, Plan, Scene, SceneSpec, Target, Verified};
+use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use super::args::{CliError, JsonArg, fmt_num, json_line, number, radius_um, table};
@@ -146,13 +147,29 @@ fn text(p: &Plan, v: Option<&Verified>) -> String {
 pub fn run(a: &PlanArgs) -> Result<String, CliError> {
     let s = spec(a)?;
     let t = target(a)?;
-    let quiet = |_: &str| {};
+    // Calibration and verification take tens of seconds: a spinner on stderr names the
+    // point being measured (drawn only on a terminal).
+    let spinner = ProgressBar::new_spinner();
+    spinner.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    spinner.enable_steady_tick(std::time::Duration::from_millis(200));
+    let progress = |line: &str| spinner.set_message(format!("measuring {line}"));
     let lib = |e| CliError::from_library(e, FLAGS);
     let plan = Calibration::for_scene(s.scene)
-        .calibrate(&s, &quiet)
+        .calibrate(&s, &progress)
         .and_then(|c| c.choose(t))
-        .map_err(lib)?;
+        .map_err(lib);
+    let plan = match plan {
+        Ok(p) => p,
+        Err(e) => {
+            spinner.finish_and_clear();
+            return Err(e);
+        }
+    };
     if !plan.meets_target {
+        spinner.finish_and_clear();
         let (flag, got) = match t {
             Target::MaxDeltaE(_) => ("--max-delta-e", plan.predicted.delta_e_mean),
             Target::MaxRelativeError(_) => ("--max-relative-error", plan.predicted.relative_error),
@@ -172,11 +189,11 @@ pub fn run(a: &PlanArgs) -> Result<String, CliError> {
         ));
     }
     let verified = if a.verify {
-        Some(
-            plan.verify(&Calibration::full(s.scene), &quiet)
-                .map_err(lib)?,
-        )
+        let v = plan.verify(&Calibration::full(s.scene), &progress);
+        spinner.finish_and_clear();
+        Some(v.map_err(lib)?)
     } else {
+        spinner.finish_and_clear();
         None
     };
     if a.json.on() {
